@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+project(erythro VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the physics is only worth running optimized.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ERYTHRO_NATIVE "Optimize for the build machine's CPU (-march=native)" ON)
+option(ERYTHRO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ERYTHRO_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+add_compile_options(-Wall -Wextra)
+if(ERYTHRO_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+# SuiteSparse 5.x on Debian 12 ships no CMake package: find CHOLMOD directly.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+
+# Layers, one target per folder; dependencies point one way:
+# studies -> minimizers -> core -> mesh.
+add_subdirectory(mesh)
+add_subdirectory(core)
+add_subdirectory(studies)
+
+if(ERYTHRO_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ERYTHRO_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

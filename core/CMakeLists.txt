@@ -1,0 +1,7 @@
+# erythro::core: the physics of Eq. 1 (element kernels, the summed Energy, homogenized moduli).
+add_library(erythro_core
+  parameters.cpp
+  energy.cpp
+  moduli.cpp)
+target_include_directories(erythro_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(erythro_core PUBLIC erythro_mesh Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)

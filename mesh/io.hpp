@@ -1,0 +1,43 @@
+#pragma once
+// Mesh files: OFF and PLY (read and write), VTK XML PolyData (.vtp, write) for ParaView.
+// Every reader error names the file and, where it applies, the line; every writer is atomic
+// (temporary file + rename), so an interrupted run never leaves a half-written file.
+#include <string>
+#include <vector>
+
+#include "mesh/surface.hpp"
+
+namespace erythro::mesh {
+
+// Indexed face list as read from a file, before topology validation.
+struct FaceList {
+  Points x;
+  std::vector<Triangle> triangles;
+};
+
+// Readers parse and check syntax (counts, numbers, finite coordinates, triangles only).
+FaceList read_off(const std::string& path);
+FaceList read_ply(const std::string& path);  // ascii, binary_little_endian, binary_big_endian
+// Chooses the reader by extension (.off, .ply), then validates with make_surface.
+Surface read_surface(const std::string& path);
+
+void write_off(const std::string& path, const Surface& surface);
+void write_ply(const std::string& path, const Surface& surface);  // binary little-endian
+// Chooses by extension: .off, .ply or .vtp (.vtp without fields).
+void write_surface(const std::string& path, const Surface& surface);
+
+// A named data array for VTK output: `components` values per vertex or per triangle.
+struct Field {
+  std::string name;
+  int components = 1;         // 1 (scalar) or 3 (vector)
+  std::vector<double> values;  // size components * count, vertex- or triangle-major
+};
+
+// Writes XML PolyData: points, triangles, per-vertex (`point_fields`) and per-triangle
+// (`cell_fields`) arrays. Always adds the vertex degree ("degree") and the triangle area
+// ("area_nm2"). Throws erythro::Error if a field has the wrong size.
+void write_vtp(const std::string& path, const Surface& surface,
+               const std::vector<Field>& point_fields = {},
+               const std::vector<Field>& cell_fields = {});
+
+}  // namespace erythro::mesh

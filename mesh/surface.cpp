@@ -1,0 +1,267 @@
+#include "mesh/surface.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+namespace erythro::mesh {
+namespace {
+
+std::string tri_str(const std::vector<Triangle>& t, int i) {
+  std::ostringstream os;
+  os << "triangle " << i << " (" << t[i][0] << ' ' << t[i][1] << ' ' << t[i][2] << ')';
+  return os.str();
+}
+
+// Union-find over vertices, for the connected-component check.
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  }
+  void unite(int a, int b) { parent[find(a)] = find(b); }
+};
+
+}  // namespace
+
+Topology Topology::from_triangles(int num_vertices, std::vector<Triangle> triangles,
+                                  const std::string& source) {
+  const std::string where = source + ": ";
+  if (num_vertices < 4) throw Error(where + "a closed surface needs at least 4 vertices");
+  const int nt = static_cast<int>(triangles.size());
+  if (nt < 4) throw Error(where + "a closed surface needs at least 4 triangles");
+
+  for (int t = 0; t < nt; ++t) {
+    for (int v : triangles[t])
+      if (v < 0 || v >= num_vertices)
+        throw Error(where + tri_str(triangles, t) + " refers to vertex " + std::to_string(v) +
+                    ", but there are only " + std::to_string(num_vertices) + " vertices");
+    const auto& f = triangles[t];
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2])
+      throw Error(where + tri_str(triangles, t) + " is degenerate (repeats a vertex)");
+  }
+  {  // duplicate faces: the same vertex set twice, in either orientation
+    std::vector<std::pair<std::array<int, 3>, int>> sorted(nt);
+    for (int t = 0; t < nt; ++t) {
+      auto f = triangles[t];
+      std::sort(f.begin(), f.end());
+      sorted[t] = {f, t};
+    }
+    std::sort(sorted.begin(), sorted.end());
+    for (int i = 1; i < nt; ++i)
+      if (sorted[i].first == sorted[i - 1].first)
+        throw Error(where + tri_str(triangles, sorted[i].second) + " duplicates " +
+                    tri_str(triangles, sorted[i - 1].second));
+  }
+
+  // Directed edges grouped by their undirected key: each group must hold exactly two opposite
+  // half-edges (closed, edge-manifold, consistently oriented).
+  struct HalfEdge {
+    int lo, hi, from, tri, corner;  // corner: the vertex of `tri` opposite this edge
+  };
+  std::vector<HalfEdge> half(3 * static_cast<size_t>(nt));
+  for (int t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int a = triangles[t][(k + 1) % 3], b = triangles[t][(k + 2) % 3];
+      half[3 * t + k] = {std::min(a, b), std::max(a, b), a, t, k};
+    }
+  std::sort(half.begin(), half.end(), [](const HalfEdge& x, const HalfEdge& y) {
+    return std::tie(x.lo, x.hi, x.tri) < std::tie(y.lo, y.hi, y.tri);
+  });
+
+  Topology top;
+  top.num_vertices_ = num_vertices;
+  top.triangle_links_.assign(nt, {-1, -1, -1});
+  top.degree_.assign(num_vertices, 0);
+  const size_t nh = half.size();
+  for (size_t i = 0; i < nh;) {
+    size_t j = i;
+    while (j < nh && half[j].lo == half[i].lo && half[j].hi == half[i].hi) ++j;
+    const std::string edge =
+        "edge " + std::to_string(half[i].lo) + "-" + std::to_string(half[i].hi);
+    if (j - i == 1)
+      throw Error(where + edge + " belongs only to " + tri_str(triangles, half[i].tri) +
+                  ": the surface is open (has a boundary), but a cell must be closed");
+    if (j - i > 2)
+      throw Error(where + edge + " is shared by " + std::to_string(j - i) +
+                  " triangles (non-manifold), e.g. " + tri_str(triangles, half[i].tri) + ", " +
+                  tri_str(triangles, half[i + 1].tri) + " and " +
+                  tri_str(triangles, half[i + 2].tri));
+    const HalfEdge &h0 = half[i], &h1 = half[i + 1];
+    if (h0.from == h1.from)
+      throw Error(where + tri_str(triangles, h0.tri) + " and " + tri_str(triangles, h1.tri) +
+                  " traverse their shared " + edge +
+                  " in the same direction: the orientation is inconsistent");
+    // alpha is the triangle in which the link runs lo -> hi.
+    const HalfEdge& ha = (h0.from == h0.lo) ? h0 : h1;
+    const HalfEdge& hb = (h0.from == h0.lo) ? h1 : h0;
+    const int link = static_cast<int>(top.links_.size());
+    top.links_.push_back({h0.lo, h0.hi});
+    top.hinges_.push_back(Hinge{h0.lo, h0.hi, triangles[ha.tri][ha.corner],
+                                triangles[hb.tri][hb.corner], ha.tri, hb.tri});
+    top.triangle_links_[ha.tri][ha.corner] = link;
+    top.triangle_links_[hb.tri][hb.corner] = link;
+    ++top.degree_[h0.lo];
+    ++top.degree_[h0.hi];
+    i = j;
+  }
+  for (int v = 0; v < num_vertices; ++v)
+    if (top.degree_[v] == 0)
+      throw Error(where + "vertex " + std::to_string(v) + " is not used by any triangle");
+
+  // Vertex manifoldness: the triangles around each vertex must form a single fan. Walk the fan
+  // from one incident triangle and compare its length with the number of incident triangles.
+  {
+    std::unordered_map<uint64_t, int> tri_of_half_edge;
+    tri_of_half_edge.reserve(3 * static_cast<size_t>(nt));
+    auto key = [](int a, int b) { return (uint64_t(uint32_t(a)) << 32) | uint32_t(b); };
+    for (int t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k)
+        tri_of_half_edge[key(triangles[t][k], triangles[t][(k + 1) % 3])] = t;
+    std::vector<int> incident(num_vertices, 0), first(num_vertices, -1);
+    for (int t = 0; t < nt; ++t)
+      for (int v : triangles[t]) {
+        ++incident[v];
+        if (first[v] < 0) first[v] = t;
+      }
+    for (int v = 0; v < num_vertices; ++v) {
+      int t = first[v], steps = 0;
+      do {
+        const auto& f = triangles[t];
+        const int k = (f[0] == v) ? 0 : (f[1] == v) ? 1 : 2;
+        const int prev = f[(k + 2) % 3];  // edge prev -> v; its twin v -> prev is in the next fan
+        t = tri_of_half_edge.at(key(v, prev));
+        ++steps;
+      } while (t != first[v] && steps <= incident[v]);
+      if (steps != incident[v])
+        throw Error(where + "vertex " + std::to_string(v) + " is non-manifold: its " +
+                    std::to_string(incident[v]) + " triangles form more than one fan");
+    }
+  }
+
+  DisjointSets sets(num_vertices);
+  for (const auto& l : top.links_) sets.unite(l[0], l[1]);
+  int components = 0;
+  for (int v = 0; v < num_vertices; ++v) components += (sets.find(v) == v);
+  if (components != 1)
+    throw Error(where + "the surface has " + std::to_string(components) +
+                " connected components; a cell is one closed surface");
+
+  top.triangles_ = std::move(triangles);
+  const int chi = top.euler_characteristic();
+  if (chi != 2)
+    throw Error(where + "the surface has Euler characteristic " + std::to_string(chi) +
+                " (genus " + std::to_string((2 - chi) / 2) +
+                "); a cell membrane is a closed genus-0 surface (characteristic 2)");
+  return top;
+}
+
+void validate_geometry(const Topology& topology, const Points& x, const std::string& source) {
+  const std::string where = source + ": ";
+  if (x.cols() != topology.num_vertices())
+    throw Error(where + "has " + std::to_string(x.cols()) + " positions for " +
+                std::to_string(topology.num_vertices()) + " vertices");
+  for (int v = 0; v < x.cols(); ++v)
+    if (!x.col(v).allFinite())
+      throw Error(where + "vertex " + std::to_string(v) + " has a non-finite coordinate");
+  const auto& tris = topology.triangles();
+  for (int t = 0; t < topology.num_triangles(); ++t) {
+    const auto& f = tris[t];
+    const Eigen::Vector3d e1 = x.col(f[1]) - x.col(f[0]), e2 = x.col(f[2]) - x.col(f[0]);
+    const double scale = std::max({e1.squaredNorm(), e2.squaredNorm(),
+                                   (x.col(f[2]) - x.col(f[1])).squaredNorm()});
+    // Zero area to rounding: the plaquette term and the normals are undefined there.
+    if (!(e1.cross(e2).norm() > 1e-12 * scale))
+      throw Error(where + tri_str(tris, t) + " has zero area (collinear or coincident vertices)");
+  }
+  const double volume = enclosed_volume(topology, x);
+  if (!(volume > 0))
+    throw Error(where + "the triangles are oriented inward (enclosed volume " +
+                std::to_string(volume) +
+                " nm^3 is not positive); list every face counter-clockwise seen from outside");
+}
+
+Surface make_surface(Points x, std::vector<Triangle> triangles, const std::string& source) {
+  Surface s;
+  s.topology = Topology::from_triangles(static_cast<int>(x.cols()), std::move(triangles), source);
+  validate_geometry(s.topology, x, source);
+  s.x = std::move(x);
+  return s;
+}
+
+double total_area(const Topology& topology, const Points& x) {
+  double a = 0;
+  for (const auto& f : topology.triangles())
+    a += 0.5 * (x.col(f[1]) - x.col(f[0])).cross(x.col(f[2]) - x.col(f[0])).norm();
+  return a;
+}
+
+double enclosed_volume(const Topology& topology, const Points& x) {
+  // (x_alpha . n_alpha) A_alpha / 3 = x0 . (x1 x x2) / 6 for a triangle (x0, x1, x2).
+  double v = 0;
+  for (const auto& f : topology.triangles())
+    v += x.col(f[0]).dot(Eigen::Vector3d(x.col(f[1])).cross(Eigen::Vector3d(x.col(f[2]))));
+  return v / 6.0;
+}
+
+std::vector<double> degree_histogram(const std::vector<int>& degree) {
+  std::vector<double> h;
+  for (int d : degree) {
+    if (d >= static_cast<int>(h.size())) h.resize(d + 1, 0.0);
+    h[d] += 1.0;
+  }
+  for (double& v : h) v *= 100.0 / static_cast<double>(degree.size());
+  return h;
+}
+
+namespace {
+// Spreads the low 21 bits of v so that two zero bits follow each (3-D Morton interleaving).
+uint64_t spread_bits(uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace
+
+Surface reorder_for_locality(const Surface& surface) {
+  const int n = static_cast<int>(surface.x.cols());
+  const Eigen::Vector3d lo = surface.x.rowwise().minCoeff(), hi = surface.x.rowwise().maxCoeff();
+  const Eigen::Vector3d scale = (hi - lo).cwiseMax(1e-300).cwiseInverse() * double((1 << 21) - 1);
+  std::vector<std::pair<uint64_t, int>> code(n);
+  for (int v = 0; v < n; ++v) {
+    const Eigen::Vector3d q = (surface.x.col(v) - lo).cwiseProduct(scale);
+    code[v] = {spread_bits(uint64_t(q[0])) | spread_bits(uint64_t(q[1])) << 1 |
+                   spread_bits(uint64_t(q[2])) << 2,
+               v};
+  }
+  std::sort(code.begin(), code.end());
+  std::vector<int> new_index(n);
+  Points x(3, n);
+  for (int i = 0; i < n; ++i) {
+    new_index[code[i].second] = i;
+    x.col(i) = surface.x.col(code[i].second);
+  }
+  std::vector<Triangle> tris = surface.topology.triangles();
+  for (auto& f : tris) {
+    for (int& v : f) v = new_index[v];
+    // Rotate so the smallest index leads (orientation kept), then sort the faces.
+    std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+  }
+  std::sort(tris.begin(), tris.end());
+  Surface out;
+  out.topology = Topology::from_triangles(n, std::move(tris));
+  out.x = std::move(x);
+  return out;
+}
+
+}  // namespace erythro::mesh

@@ -1,0 +1,20 @@
+# GoogleTest, one folder per library folder and one executable per test file (so a file builds
+# and runs on its own); every test is discovered into ctest, labelled by its folder.
+include(GoogleTest)
+function(erythro_tests folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  foreach(source ${sources})
+    get_filename_component(stem ${source} NAME_WE)
+    set(target ${folder}_${stem})
+    add_executable(${target} ${source})
+    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest_main)
+    target_compile_definitions(${target} PRIVATE
+      ERYTHRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      ERYTHRO_BINARY="$<TARGET_FILE:erythro>")
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
+  endforeach()
+endfunction()
+
+erythro_tests(mesh erythro_mesh)
+erythro_tests(core erythro_core)
+erythro_tests(studies erythro_studies)
