@@ -10,7 +10,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(ERYTHRO_NATIVE "Optimize for the build machine's CPU (-march=native)" ON)
+option(ERYTHRO_NATIVE "Use AVX2 and FMA (-march=x86-64-v3, any x86 CPU since 2013)" ON)
 option(ERYTHRO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ERYTHRO_BUILD_BENCH "Build the Google Benchmark binaries" ON)
 
@@ -20,8 +20,12 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra)
-if(ERYTHRO_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
-  add_compile_options(-march=native)
+# x86-64-v3 rather than -march=native: the same code on every machine of a kind, and no AVX-512
+# (GCC 12 raises false -Wmaybe-uninitialized warnings in Eigen's AVX-512 reductions).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=x86-64-v3 ERYTHRO_HAS_X86_64_V3)
+if(ERYTHRO_NATIVE AND ERYTHRO_HAS_X86_64_V3 AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-march=x86-64-v3)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

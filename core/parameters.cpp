@@ -50,7 +50,11 @@ void Parameters::validate() const {
   for (const auto& [name, s] : scales) require(finite(s) && s >= 0, name, s, "must be >= 0");
 }
 
-const char* to_string(BendingModel b) { return b == BendingModel::eq4 ? "eq4" : "eq15"; }
-const char* to_string(Reference r) { return r == Reference::global ? "global" : "per_link"; }
+const char* to_string(BendingModel b) {
+  return b == BendingModel::eq4 ? "eq4" : "eq15";
+}
+const char* to_string(Reference r) {
+  return r == Reference::global ? "global" : "per_link";
+}
 
 }  // namespace erythro::core

@@ -156,8 +156,8 @@ Topology Topology::from_triangles(int num_vertices, std::vector<Triangle> triang
   top.triangles_ = std::move(triangles);
   const int chi = top.euler_characteristic();
   if (chi != 2)
-    throw Error(where + "the surface has Euler characteristic " + std::to_string(chi) +
-                " (genus " + std::to_string((2 - chi) / 2) +
+    throw Error(where + "the surface has Euler characteristic " + std::to_string(chi) + " (genus " +
+                std::to_string((2 - chi) / 2) +
                 "); a cell membrane is a closed genus-0 surface (characteristic 2)");
   return top;
 }
@@ -165,7 +165,7 @@ Topology Topology::from_triangles(int num_vertices, std::vector<Triangle> triang
 void validate_geometry(const Topology& topology, const Points& x, const std::string& source) {
   const std::string where = source + ": ";
   if (x.cols() != topology.num_vertices())
-    throw Error(where + "has " + std::to_string(x.cols()) + " positions for " +
+    throw Error(where + std::to_string(x.cols()) + " positions given for " +
                 std::to_string(topology.num_vertices()) + " vertices");
   for (int v = 0; v < x.cols(); ++v)
     if (!x.col(v).allFinite())
@@ -174,8 +174,8 @@ void validate_geometry(const Topology& topology, const Points& x, const std::str
   for (int t = 0; t < topology.num_triangles(); ++t) {
     const auto& f = tris[t];
     const Eigen::Vector3d e1 = x.col(f[1]) - x.col(f[0]), e2 = x.col(f[2]) - x.col(f[0]);
-    const double scale = std::max({e1.squaredNorm(), e2.squaredNorm(),
-                                   (x.col(f[2]) - x.col(f[1])).squaredNorm()});
+    const double scale =
+        std::max({e1.squaredNorm(), e2.squaredNorm(), (x.col(f[2]) - x.col(f[1])).squaredNorm()});
     // Zero area to rounding: the plaquette term and the normals are undefined there.
     if (!(e1.cross(e2).norm() > 1e-12 * scale))
       throw Error(where + tri_str(tris, t) + " has zero area (collinear or coincident vertices)");
@@ -183,7 +183,7 @@ void validate_geometry(const Topology& topology, const Points& x, const std::str
   const double volume = enclosed_volume(topology, x);
   if (!(volume > 0))
     throw Error(where + "the triangles are oriented inward (enclosed volume " +
-                std::to_string(volume) +
+                (std::ostringstream() << volume).str() +
                 " nm^3 is not positive); list every face counter-clockwise seen from outside");
 }
 
@@ -259,7 +259,7 @@ Surface reorder_for_locality(const Surface& surface) {
   }
   std::sort(tris.begin(), tris.end());
   Surface out;
-  out.topology = Topology::from_triangles(n, std::move(tris));
+  out.topology = Topology::from_triangles(n, std::move(tris), "reordered mesh");
   out.x = std::move(x);
   return out;
 }

@@ -1,0 +1,106 @@
+#pragma once
+// The paper's free energy, Eq. 1, plus optical-tweezers dead loads:
+//   F = sum_links V_WLC(L_i) + sum_plaquettes C_q/A^q          (in-plane, Eqs. 7, 9)
+//     + F_bending (Eq. 4, or Eq. 15)                            (hinges)
+//     + F_surface constraint (Eq. 3) + F_volume constraint (Eq. 2)
+//     - sum_n f_n . x_n                                        (dead loads)
+// Terms that are switched off (scale 0, or zero modulus, or no loads) are not built and cost
+// nothing. Energies in pN nm, gradients dF/dx in pN.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/kernels.hpp"
+#include "core/parameters.hpp"
+#include "mesh/surface.hpp"
+
+namespace erythro::core {
+
+enum class Term { wlc, plaquette, bending, surface, volume, load };
+inline constexpr int kNumTerms = 6;
+const char* to_string(Term t);
+
+// A constant external force on one vertex (pN).
+struct PointLoad {
+  int vertex;
+  Eigen::Vector3d force;
+};
+
+// Energy by term; `feasible` is false (and total() is +inf) outside the energy's domain: a
+// link at or beyond Lmax, a plaquette of zero area, or non-finite positions.
+struct EnergyTerms {
+  std::array<double, kNumTerms> value{};
+  bool feasible = true;
+  double operator[](Term t) const { return value[static_cast<int>(t)]; }
+  double total() const;
+};
+
+// C_q of Eq. 7 for an equilateral network of link length L0 (and WLC with contour length
+// Lmax), fixed by requiring that the network is stress-free at L0 (docs/model.md):
+//   C_q = 3 V'(L0) L0 A0^q / (4 q),   A0 = sqrt(3)/4 L0^2.
+double stress_free_Cq(const Parameters& p);
+
+class Energy {
+ public:
+  // `reference` supplies the desired area and volume when the parameters leave them unset and,
+  // with Reference::per_link, every link's stress-free length L0_i (Lmax_i = lmax_ratio L0_i)
+  // and every plaquette's C_q (the stress-free condition applied to that plaquette). Throws
+  // erythro::Error for invalid parameters or loads.
+  Energy(const mesh::Topology& topology, const Parameters& params, const mesh::Points& reference,
+         std::vector<PointLoad> loads = {});
+
+  // Evaluates every active term at x; with `gradient`, also dF/dx (resized to 3xN). Results are
+  // deterministic and independent of the thread count: elements are split into a fixed number
+  // of chunks, each accumulated on its own, and the chunks are summed in a fixed order.
+  // Not reentrant (uses internal scratch space).
+  EnergyTerms evaluate(const mesh::Points& x, mesh::Points* gradient = nullptr) const;
+
+  bool active(Term t) const { return active_[static_cast<int>(t)]; }
+  const Parameters& parameters() const { return params_; }
+  const mesh::Topology& topology() const { return *topology_; }
+  double area_desired() const { return area_desired_; }
+  double volume_desired() const { return volume_desired_; }
+  const std::vector<PointLoad>& loads() const { return loads_; }
+  // Contour length Lmax of link i (global, or lmax_ratio L0_i with Reference::per_link).
+  double link_lmax(int i) const { return lmax_per_link_.empty() ? lmax_ : lmax_per_link_[i]; }
+  // Threads used by evaluate() (at most the number of chunks); default: OpenMP's maximum.
+  void set_threads(int threads);
+
+  static constexpr int kChunks = 4;
+
+ private:
+  const mesh::Topology* topology_;
+  Parameters params_;
+  std::vector<PointLoad> loads_;
+  std::array<bool, kNumTerms> active_{};
+  double area_desired_ = 0, volume_desired_ = 0;
+  double kBT_over_p_ = 0, lmax_ = 0, Cq_ = 0, k_bend_ = 0, cos_t0_ = 1, sin_t0_ = 0;
+  std::vector<double> lmax_per_link_;  // Reference::per_link only
+  std::vector<double> Cq_per_triangle_;
+  int threads_ = 1;
+
+  // Scratch, reused across evaluations.
+  struct Scratch {
+    std::vector<double> n_unit;      // 3 per triangle
+    std::vector<double> n_norm;      // |N| = 2A per triangle
+    std::vector<double> hinge_bend;  // Eq. 15: unweighted hinge energy b_h
+    std::array<mesh::Points, kChunks> grad;
+  };
+  mutable Scratch s_;
+};
+
+}  // namespace erythro::core
+
+namespace erythro::core {
+
+// The paper's optical-tweezers load (Figs. 6-8): the N+ = fraction*N vertices with the largest
+// x and the N- = fraction*N with the smallest x (in `x`, the start) carry +F/N+ and -F/N- along
+// x; F is the total force in pN. Throws if fraction*N < 1.
+std::vector<PointLoad> tweezers_loads(const mesh::Points& x, double total_force_pN,
+                                      double fraction = 0.05);
+
+// Why `x` is outside the energy's domain, naming the first offending vertex, link or plaquette;
+// empty if it is inside.
+std::string describe_infeasibility(const Energy& energy, const mesh::Points& x);
+
+}  // namespace erythro::core

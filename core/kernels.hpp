@@ -1,0 +1,112 @@
+#pragma once
+// Element kernels of Eq. 1: one small function per term, from the same expressions for value
+// and gradient. The Energy sums them over the network; tests check each against finite
+// differences. Gradients are dF/dx (the force on a vertex is minus the gradient).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace erythro::core::kernels {
+
+using Vec3 = Eigen::Vector3d;
+
+// Worm-like-chain spectrin link, Eq. 9: V(L) = kBT Lmax/(4p) (3x^2 - 2x^3)/(1 - x), x = L/Lmax.
+// Its derivative is minus the Marko-Siggia force of Eq. 8:
+//   dV/dL = kBT/p [1/(4(1-x)^2) - 1/4 + x],   d2V/dL2 = kBT/(p Lmax) [1/(2(1-x)^3) + 1].
+struct Wlc {
+  double kBT_over_p;  // pN
+  double lmax;        // nm
+  double energy(double L) const {
+    const double x = L / lmax;
+    return 0.25 * kBT_over_p * lmax * x * x * (3.0 - 2.0 * x) / (1.0 - x);
+  }
+  double tension(double L) const {  // dV/dL
+    const double omx = 1.0 - L / lmax;
+    return kBT_over_p * (0.25 / (omx * omx) - 0.25 + L / lmax);
+  }
+  double stiffness(double L) const {  // d2V/dL2
+    const double omx = 1.0 - L / lmax;
+    return kBT_over_p / lmax * (0.5 / (omx * omx * omx) + 1.0);
+  }
+};
+
+// Link element: value and gradient with respect to xa (the gradient at xb is its negative).
+// Returns false outside the WLC's domain (L >= Lmax), where the energy is +infinity.
+inline bool link(const Wlc& w, const Vec3& xa, const Vec3& xb, double& value, Vec3& grad_a) {
+  const Vec3 d = xa - xb;
+  const double L = d.norm();
+  if (!(L < w.lmax)) return false;
+  value = w.energy(L);
+  grad_a = L > 0 ? Vec3((w.tension(L) / L) * d) : Vec3::Zero();
+  return true;
+}
+
+// Right-hand normal of a counter-clockwise triangle, |N| = 2 A (points out of the cell).
+inline Vec3 area_normal(const Vec3& x0, const Vec3& x1, const Vec3& x2) {
+  return (x1 - x0).cross(x2 - x0);
+}
+
+// dA/dx_k = 1/2 n x (x_{k+2} - x_{k+1}), n = N/|N|: the in-plane push away from the opposite
+// edge, of length half that edge.
+inline Vec3 area_gradient(const Vec3& n_unit, const Vec3& x_next, const Vec3& x_prev) {
+  return 0.5 * n_unit.cross(x_prev - x_next);
+}
+
+// Plaquette term of Eq. 7, C_q / A^q, as a function of the area; dE/dA = -q E / A.
+inline double plaquette_energy(double C, double q, double A) {
+  return q == 1.0 ? C / A : C * std::pow(A, -q);
+}
+
+// Enclosed-volume element (divergence theorem): Omega_alpha = (x_alpha . n_alpha) A_alpha / 3
+// = x0 . (x1 x x2) / 6. On a closed surface the fan of triangles around each vertex turns the
+// element gradients (x_{k+1} x x_{k+2})/6 into N_alpha/6 per vertex: the x_k x (...) parts
+// telescope to zero around the fan. erythro uses the N/6 form: it needs no cross product and does
+// not depend on where the origin is.
+inline double volume_element(const Vec3& x0, const Vec3& x1, const Vec3& x2) {
+  return x0.dot(x1.cross(x2)) / 6.0;
+}
+
+// Hinge (pair of plaquettes sharing link a->b): alpha = (a,b,c), beta = (b,a,d), both
+// counter-clockwise seen from outside, with area normals Na = (xb-xa)x(xc-xa) and
+// Nb = (xa-xb)x(xd-xb). The dihedral angle theta between the unit normals is signed by the
+// paper's Eq. 5 rule: positive where the surface is convex, i.e. where
+// (n_alpha - n_beta) . (x_alpha - x_beta) >= 0. With e = xb - xa that sign equals the sign of
+// (n_alpha x n_beta) . e, which is smooth, so
+//   cos theta = n_alpha . n_beta,   sin theta = (n_alpha x n_beta) . e / |e|
+// give theta without atan2 or a branch, and stay accurate near 0 and pi.
+struct HingeAngle {
+  double cos_theta, sin_theta;
+  Vec3 g_a, g_b, g_c, g_d;  // d theta / d x
+};
+
+inline HingeAngle hinge_angle(const Vec3& xa, const Vec3& xb, const Vec3& xc, const Vec3& xd,
+                              const Vec3& Na, const Vec3& Nb) {
+  const Vec3 e = xb - xa;
+  const double e2 = e.squaredNorm(), el = std::sqrt(e2);
+  const double Na2 = Na.squaredNorm(), Nb2 = Nb.squaredNorm();
+  const double inv_na = 1.0 / std::sqrt(Na2), inv_nb = 1.0 / std::sqrt(Nb2);
+  HingeAngle h;
+  h.cos_theta = Na.dot(Nb) * inv_na * inv_nb;
+  h.sin_theta = Na.cross(Nb).dot(e) * (inv_na * inv_nb / el);
+  // Moving c along n_alpha by delta turns alpha about the link by delta/h_c (h_c = |Na|/|e|
+  // the height of c), flattening a convex hinge: d theta/d xc = -|e| Na/|Na|^2; likewise d.
+  h.g_c = (-el / Na2) * Na;
+  h.g_d = (-el / Nb2) * Nb;
+  // The link's ends share the rotation in proportion to the projections of c and d on the link
+  // (Bridson et al. 2003); the four gradients sum to zero (translation invariance).
+  const double ca = (xc - xa).dot(e) / e2, da = (xd - xa).dot(e) / e2;
+  h.g_a = (ca - 1.0) * h.g_c + (da - 1.0) * h.g_d;
+  h.g_b = -ca * h.g_c - da * h.g_d;
+  return h;
+}
+
+// Bending of one hinge, Eq. 4 with Eq. 5: k [1 - cos(theta - theta0)]
+//   = k [1 - cos theta cos theta0 - sin theta sin theta0];
+// dE/dtheta = k sin(theta - theta0) = k [sin theta cos theta0 - cos theta sin theta0].
+inline double hinge_bending(double k, double cos_t0, double sin_t0, double cos_t, double sin_t,
+                            double& dE_dtheta) {
+  dE_dtheta = k * (sin_t * cos_t0 - cos_t * sin_t0);
+  return k * (1.0 - cos_t * cos_t0 - sin_t * sin_t0);
+}
+
+}  // namespace erythro::core::kernels

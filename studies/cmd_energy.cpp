@@ -1,0 +1,57 @@
+// erythro energy MESH [params]: the energy of a network by term, as one JSON object.
+#include <iostream>
+
+#include "core/energy.hpp"
+#include "mesh/atomic_file.hpp"
+#include "mesh/io.hpp"
+#include "studies/cli_params.hpp"
+#include "studies/commands.hpp"
+#include "studies/report.hpp"
+
+namespace erythro::studies {
+
+Action add_energy_command(CLI::App& app) {
+  struct Options {
+    std::string mesh, reference_mesh, out;
+    double tweezers_force = 0;
+    int threads = 0;
+    ParameterFlags flags;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "energy", "Evaluate the energy of a network (Eq. 1) by term; prints one JSON object");
+  cmd->add_option("mesh", o->mesh, "network file (.off or .ply)")->required();
+  cmd->add_option("--reference-mesh", o->reference_mesh,
+                  "geometry that sets the desired area and volume and the per-link reference "
+                  "[the mesh itself]");
+  cmd->add_option("--tweezers-force", o->tweezers_force,
+                  "total optical-tweezers force F (pN) on the 5% of vertices at largest and "
+                  "smallest x [0]");
+  cmd->add_option("--threads", o->threads, "threads for the energy loops [all cores, max 4]");
+  cmd->add_option("--out", o->out, "also write the JSON to this file (atomically)");
+  o->flags.add_to(*cmd);
+  return [o] {
+    const core::Parameters params = o->flags.resolve();
+    const mesh::Surface s = mesh::read_surface(o->mesh);
+    mesh::Points reference = s.x;
+    if (!o->reference_mesh.empty()) {
+      const mesh::Surface r = mesh::read_surface(o->reference_mesh);
+      if (r.topology.triangles() != s.topology.triangles())
+        throw Error(o->reference_mesh + ": the reference mesh must have the same triangles as " +
+                    o->mesh);
+      reference = r.x;
+    }
+    std::vector<core::PointLoad> loads;
+    if (o->tweezers_force != 0) loads = core::tweezers_loads(s.x, o->tweezers_force);
+    core::Energy energy(s.topology, params, reference, std::move(loads));
+    if (o->threads > 0) energy.set_threads(o->threads);
+    nlohmann::json j = energy_report(energy, s.x);
+    j["mesh"] = o->mesh;
+    const std::string text = j.dump(2);
+    std::cout << text << '\n';
+    if (!o->out.empty()) write_atomically(o->out, [&](std::ostream& os) { os << text << '\n'; });
+    return 0;
+  };
+}
+
+}  // namespace erythro::studies

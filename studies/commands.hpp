@@ -1,0 +1,15 @@
+#pragma once
+// The subcommands of the `erythro` program, one file each (docs/cli.md).
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace erythro::studies {
+
+// Each registers its subcommand and returns the action to run if it was chosen.
+using Action = std::function<int()>;
+Action add_energy_command(CLI::App& app);
+Action add_moduli_command(CLI::App& app);
+Action add_mesh_command(CLI::App& app);
+Action add_demo_command(CLI::App& app);
+
+}  // namespace erythro::studies

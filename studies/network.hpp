@@ -1,0 +1,15 @@
+#pragma once
+// The networks the studies start from.
+#include <cstdint>
+
+#include "mesh/surface.hpp"
+
+namespace erythro::studies {
+
+// The paper's starting network (section "Cytoskeleton structure generation"): the level-6
+// icosahedron network (40,962 vertices) on the Eq. 14 sphere (R = 3.27 um), with 12,289
+// vertices deleted at random (seeded) and the rest retriangulated: 28,673 vertices. Numbered
+// for memory locality.
+mesh::Surface paper_network(uint64_t seed = 1);
+
+}  // namespace erythro::studies
