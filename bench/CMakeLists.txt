@@ -1,2 +1,3 @@
+# Google Benchmark binaries (docs/performance.md gives the commands and the figures).
 add_executable(bench_energy bench_energy.cpp)
-target_link_libraries(bench_energy PRIVATE erythro_core benchmark::benchmark)
+target_link_libraries(bench_energy PRIVATE erythro_studies benchmark::benchmark)

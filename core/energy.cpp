@@ -12,8 +12,6 @@
 
 namespace erythro::core {
 
-using kernels::Vec3;
-
 const char* to_string(Term t) {
   static const char* names[] = {"wlc", "plaquette", "bending", "surface", "volume", "load"};
   return names[static_cast<int>(t)];
@@ -76,6 +74,7 @@ Energy::Energy(const mesh::Topology& topology, const Parameters& params,
     //   sum_{i in alpha} V_i'(L0_i) L0_i / 2 = 2 q C_alpha / A0_alpha^q.
     const auto& links = topology.links();
     lmax_per_link_.resize(links.size());
+    inv_lmax_per_link_.resize(links.size());
     std::vector<double> work(links.size());  // V_i'(L0_i) L0_i
     for (size_t i = 0; i < links.size(); ++i) {
       const double L0 = (reference.col(links[i][0]) - reference.col(links[i][1])).norm();
@@ -83,6 +82,7 @@ Energy::Energy(const mesh::Topology& topology, const Parameters& params,
         throw Error("energy: link " + std::to_string(i) +
                     " has zero length in the reference geometry");
       lmax_per_link_[i] = p.lmax_ratio * L0;
+      inv_lmax_per_link_[i] = 1.0 / lmax_per_link_[i];
       work[i] = kernels::Wlc{kBT_over_p_, lmax_per_link_[i]}.tension(L0) * L0;
     }
     Cq_per_triangle_.resize(topology.num_triangles());
@@ -97,10 +97,39 @@ Energy::Energy(const mesh::Topology& topology, const Parameters& params,
     }
   }
   threads_ = std::clamp(omp_get_max_threads(), 1, kChunks);
+  build_chunks();
 }
 
 void Energy::set_threads(int threads) {
   threads_ = std::clamp(threads, 1, kChunks);
+}
+
+void Energy::build_chunks() {
+  // Elements are split into kChunks contiguous ranges (links and hinges share an index); each
+  // chunk accumulates its gradient in a buffer covering just the vertices it touches. The
+  // Topology lists links and plaquettes by their smallest vertex, so with a locality-ordered
+  // numbering (mesh::reorder_for_locality) the windows barely overlap and the buffers add up to
+  // little more than one gradient.
+  const mesh::Topology& top = *topology_;
+  const int nl = top.num_links(), nt = top.num_triangles();
+  for (int c = 0; c < kChunks; ++c) {
+    Chunk& k = chunks_[c];
+    k.l0 = static_cast<int>(int64_t(nl) * c / kChunks);
+    k.l1 = static_cast<int>(int64_t(nl) * (c + 1) / kChunks);
+    k.t0 = static_cast<int>(int64_t(nt) * c / kChunks);
+    k.t1 = static_cast<int>(int64_t(nt) * (c + 1) / kChunks);
+    int lo = top.num_vertices(), hi = -1;
+    auto touch = [&](int v) { lo = std::min(lo, v), hi = std::max(hi, v); };
+    for (int i = k.l0; i < k.l1; ++i) {
+      const auto& h = top.hinges()[i];
+      touch(h.a), touch(h.b), touch(h.c), touch(h.d);
+    }
+    for (int t = k.t0; t < k.t1; ++t)
+      for (int v : top.triangles()[t]) touch(v);
+    if (hi < lo) lo = hi = 0;  // an empty chunk (tiny networks)
+    k.wlo = lo;
+    k.whi = hi;
+  }
 }
 
 namespace {
@@ -113,10 +142,190 @@ inline void add(double* g, int v, const Vec3& d) {
   g[3 * v + 1] += d[1];
   g[3 * v + 2] += d[2];
 }
-// The half-open range of elements that chunk c of kChunks owns.
-inline std::pair<int, int> chunk_range(int n, int c, int chunks) {
-  return {static_cast<int>(int64_t(n) * c / chunks),
-          static_cast<int>(int64_t(n) * (c + 1) / chunks)};
+
+// What one evaluation's element loops need, as plain pointers and constants. The loops live in
+// the functions below, not in the OpenMP region itself: there the compiler would have to
+// reload every shared pointer after each store.
+struct Context {
+  const double* x;
+  const mesh::Triangle* tris;
+  const mesh::Link* links;
+  const mesh::Hinge* hinges;
+  const std::array<int, 3>* tri_links;
+  double* tri;                               // per plaquette: N (3), 1/|N|
+  double* hinge_bend;                        // Eq. 15: b_h per hinge
+  const double *Cq_t, *lmax_i, *inv_lmax_i;  // per element, or null for the global values
+  double Cq, q, scale_plaquette, lmax, inv_lmax, wlc_prefactor, k_bend, cos_t0, sin_t0;
+  bool on_wlc, on_plaq, on_bend, eq15;
+};
+
+struct TriangleSums {
+  double area = 0, volume = 0, plaquette = 0;
+  bool bad = false;
+};
+
+// Pass 1: plaquette geometry, area, volume and the plaquette energy of Eq. 7.
+TriangleSums triangle_geometry(const Context& k, int t0, int t1) {
+  const double* __restrict x = k.x;
+  double* __restrict tri = k.tri;
+  const mesh::Triangle* tris = k.tris;
+  const double* Cq_t = k.Cq_t;
+  const double Cq = k.Cq, q = k.q;
+  const bool on_plaq = k.on_plaq;
+  TriangleSums s;
+  for (int t = t0; t < t1; ++t) {
+    const Vec3 x0 = at(x, tris[t][0]), x1 = at(x, tris[t][1]), x2 = at(x, tris[t][2]);
+    const Vec3 N = kernels::area_normal(x0, x1, x2);
+    const double nn = N.norm();
+    s.bad |= !(nn > 0 && nn < std::numeric_limits<double>::infinity());
+    const double inv = 1.0 / nn;
+    tri[4 * t] = N[0], tri[4 * t + 1] = N[1], tri[4 * t + 2] = N[2], tri[4 * t + 3] = inv;
+    s.area += 0.5 * nn;
+    s.volume += kernels::volume_element(x0, x1, x2);
+    if (on_plaq) s.plaquette += kernels::plaquette_energy(Cq_t ? Cq_t[t] : Cq, q, 0.5 * nn);
+  }
+  return s;
+}
+
+// Eq. 15's normalization W = sum_h A_alpha A_beta.
+double hinge_weight_sum(const Context& k, int l0, int l1) {
+  const double* tri = k.tri;
+  double w = 0;
+  for (int h = l0; h < l1; ++h)
+    w += 0.25 / (tri[4 * k.hinges[h].alpha + 3] * tri[4 * k.hinges[h].beta + 3]);
+  return w;
+}
+
+struct LinkSums {
+  double wlc = 0, bending = 0, b15 = 0;
+  bool bad = false;
+};
+
+// Coefficients of the plaquette gradients: dF/dA_alpha = c_surf + dE_plaquette/dA_alpha and
+// dF/dOmega = c_vol (Eqs. 2, 3, 7).
+struct TriangleCoefficients {
+  bool on = false;
+  double c_surf = 0, c_vol = 0;
+};
+
+// Pass 2: links (Eq. 9) and hinges (Eq. 4 or 15; hinge i shares link i), gradients into the
+// chunk's window g (vertices from wlo), if g is not null. Each plaquette's vertex is opposite
+// exactly one of its links, so the loop also scatters the area and volume gradients of the
+// two plaquettes of each link to the two apexes c and d:
+//   dA_alpha/dx_c = n_alpha x e / 2,  dA_beta/dx_d = -n_beta x e / 2,  dOmega/dx = N/6.
+LinkSums links_and_hinges(const Context& k, int l0, int l1, double* __restrict g, int wlo,
+                          double scale15, const TriangleCoefficients& tc) {
+  const double* __restrict x = k.x;
+  const double* __restrict tri = k.tri;
+  const mesh::Link* links = k.links;
+  const mesh::Hinge* hinges = k.hinges;
+  const bool on_wlc = k.on_wlc, on_bend = k.on_bend, eq15 = k.eq15;
+  const bool tri_grad = g && tc.on, use_hinge = on_bend || tri_grad;
+  const double vol6 = tc.c_vol / 6.0;
+  auto dF_dA = [&](int t) {
+    return tc.c_surf +
+           (k.on_plaq ? k.scale_plaquette * kernels::plaquette_dE_dA(k.Cq_t ? k.Cq_t[t] : k.Cq, k.q,
+                                                                     2.0 * tri[4 * t + 3])
+                      : 0.0);
+  };
+  LinkSums s;
+  for (int i = l0; i < l1; ++i) {
+    const int a = links[i][0], b = links[i][1];
+    const Vec3 xa = at(x, a), xb = at(x, b);
+    const Vec3 e = xb - xa;
+    const double L = std::sqrt(e.squaredNorm());
+    if (!(L > 0)) {
+      s.bad = true;  // coincident junctions
+      break;
+    }
+    double inv_L;
+    Vec3 ga = Vec3::Zero(), gb = Vec3::Zero();
+    if (on_wlc) {
+      const double xi = L * (k.inv_lmax_i ? k.inv_lmax_i[i] : k.inv_lmax);
+      if (!(xi < 1.0)) {
+        s.bad = true;
+        break;
+      }
+      // One division gives both 1/L and 1/(1 - x).
+      const double inv = 1.0 / (L * (1.0 - xi));
+      inv_L = inv * (1.0 - xi);
+      const kernels::Wlc w{k.wlc_prefactor, k.lmax_i ? k.lmax_i[i] : k.lmax};
+      double tension;
+      s.wlc += w.at(xi, inv * L, tension);
+      ga = (-tension * inv_L) * e;  // dV/dxa = V'(L) (xa - xb)/L
+      gb = -ga;
+    } else {
+      inv_L = 1.0 / L;
+    }
+    if (use_hinge) {
+      const mesh::Hinge& h = hinges[i];
+      const double* ta = tri + 4 * h.alpha;
+      const double* tb = tri + 4 * h.beta;
+      const Vec3 Na(ta[0], ta[1], ta[2]), Nb(tb[0], tb[1], tb[2]);
+      Vec3 gc = Vec3::Zero(), gd = Vec3::Zero();
+      if (on_bend) {
+        const Vec3 uc = at(x, h.c) - xa, ud = at(x, h.d) - xa;
+        const kernels::HingeAngle ang =
+            kernels::hinge_angle(e, L, inv_L, uc, ud, Na, ta[3], Nb, tb[3]);
+        double dE;
+        const double bend =
+            kernels::hinge_bending(k.k_bend, k.cos_t0, k.sin_t0, ang.cos_theta, ang.sin_theta, dE);
+        double weight = 1.0;
+        if (eq15) {
+          const double w = 0.25 / (ta[3] * tb[3]);  // A_alpha A_beta
+          k.hinge_bend[i] = bend;
+          s.b15 += bend * w;
+          weight = scale15 * w;
+        } else {
+          s.bending += bend;
+        }
+        if (g) {
+          const double sc = weight * dE;
+          ga += sc * ang.g_a;
+          gb += sc * ang.g_b;
+          gc = sc * ang.g_c;
+          gd = sc * ang.g_d;
+        }
+      }
+      if (tri_grad) {
+        gc += (0.5 * dF_dA(h.alpha) * ta[3]) * Na.cross(e) + vol6 * Na;
+        gd += (-0.5 * dF_dA(h.beta) * tb[3]) * Nb.cross(e) + vol6 * Nb;
+      }
+      if (g) {
+        add(g, h.c - wlo, gc);
+        add(g, h.d - wlo, gd);
+      }
+    }
+    if (g) {
+      add(g, a - wlo, ga);
+      add(g, b - wlo, gb);
+    }
+  }
+  return s;
+}
+
+// Pass 3, Eq. 15 only: the dependence of its weights w_h = A_alpha A_beta and their mean on
+// the areas, (H/W) sum_h (b_h - B/W) grad w_h, gathered per plaquette over its three hinges.
+void eq15_weight_gradient(const Context& k, int t0, int t1, double* __restrict g, int wlo,
+                          double mean15, double scale15) {
+  const double* __restrict x = k.x;
+  const double* __restrict tri = k.tri;
+  const mesh::Triangle* tris = k.tris;
+  for (int t = t0; t < t1; ++t) {
+    double sum = 0;
+    for (int l : k.tri_links[t]) {
+      const mesh::Hinge& h = k.hinges[l];
+      const int other = h.alpha == t ? h.beta : h.alpha;
+      sum += (k.hinge_bend[l] - mean15) * 0.5 / tri[4 * other + 3];
+    }
+    const double dF_dA = scale15 * sum;
+    const auto& f = tris[t];
+    const Vec3 n = tri[4 * t + 3] * Vec3(tri[4 * t], tri[4 * t + 1], tri[4 * t + 2]);
+    const Vec3 x0 = at(x, f[0]), x1 = at(x, f[1]), x2 = at(x, f[2]);
+    add(g, f[0] - wlo, dF_dA * kernels::area_gradient(n, x1, x2));
+    add(g, f[1] - wlo, dF_dA * kernels::area_gradient(n, x2, x0));
+    add(g, f[2] - wlo, dF_dA * kernels::area_gradient(n, x0, x1));
+  }
 }
 
 }  // namespace
@@ -128,199 +337,116 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
     throw Error("energy: positions have " + std::to_string(xm.cols()) + " vertices, the network " +
                 std::to_string(nv));
   const bool want_grad = gradient != nullptr;
-  const bool on_wlc = active(Term::wlc), on_plaq = active(Term::plaquette),
-             on_bend = active(Term::bending), on_surf = active(Term::surface),
-             on_vol = active(Term::volume);
-  const bool eq15 = on_bend && params_.bending == BendingModel::eq15;
-  const double q = params_.q;
-  const double* x = xm.data();
-  const auto* tris = top.triangles().data();
-  const auto* links = top.links().data();
-  const auto* hinges = top.hinges().data();
-
-  s_.n_unit.resize(3 * size_t(nt));
-  s_.n_norm.resize(nt);
-  if (eq15) s_.hinge_bend.resize(nl);
-  double* n_unit = s_.n_unit.data();
-  double* n_norm = s_.n_norm.data();
-  double* hinge_bend = s_.hinge_bend.data();
+  Context k;
+  k.on_wlc = active(Term::wlc);
+  k.on_plaq = active(Term::plaquette);
+  k.on_bend = active(Term::bending);
+  k.eq15 = k.on_bend && params_.bending == BendingModel::eq15;
+  const bool on_surf = active(Term::surface), on_vol = active(Term::volume);
+  // Plaquette geometry is needed by every term but the links and the loads.
+  const bool need_tri = k.on_plaq || k.on_bend || on_surf || on_vol;
+  if (need_tri) s_.tri.resize(4 * size_t(nt));
+  if (k.eq15) s_.hinge_bend.resize(nl);
+  k.x = xm.data();
+  k.tris = top.triangles().data();
+  k.links = top.links().data();
+  k.hinges = top.hinges().data();
+  k.tri_links = top.triangle_links().data();
+  k.tri = s_.tri.data();
+  k.hinge_bend = s_.hinge_bend.data();
+  k.Cq_t = Cq_per_triangle_.empty() ? nullptr : Cq_per_triangle_.data();
+  k.lmax_i = lmax_per_link_.empty() ? nullptr : lmax_per_link_.data();
+  k.inv_lmax_i = inv_lmax_per_link_.empty() ? nullptr : inv_lmax_per_link_.data();
+  k.Cq = Cq_;
+  k.q = params_.q;
+  k.scale_plaquette = params_.scale_plaquette;
+  k.lmax = lmax_;
+  k.inv_lmax = 1.0 / lmax_;
+  k.wlc_prefactor = kBT_over_p_ * params_.scale_wlc;  // V is linear in kBT/p
+  k.k_bend = k_bend_;
+  k.cos_t0 = cos_t0_;
+  k.sin_t0 = sin_t0_;
   if (want_grad) {
     gradient->resize(3, nv);
-    for (auto& g : s_.grad) g.resize(3, nv);
+    for (int c = 0; c < kChunks; ++c)
+      s_.grad[c].resize(3 * size_t(chunks_[c].whi - chunks_[c].wlo + 1));
   }
 
-  // Per-chunk partial results, summed in chunk order afterwards (deterministic).
-  enum { kArea, kVolume, kPlaq, kWlc, kBend, kW15, kB15, kBad, kSlots };
-  double part[kChunks][kSlots] = {};
+  // Per-chunk partial sums, added in chunk order afterwards (deterministic).
+  std::array<TriangleSums, kChunks> tsum;
+  std::array<LinkSums, kChunks> lsum;
+  std::array<double, kChunks> wsum{};
   double area = 0, volume = 0, c_surf = 0, c_vol = 0, W15 = 0, B15 = 0;
+  TriangleCoefficients tc;
   bool feasible = true;
   const int threads = nv > 2000 ? threads_ : 1;
 
 #pragma omp parallel num_threads(threads)
   {
-    // Pass 1: plaquette geometry (unit normal, |N| = 2A), area, volume, plaquette energy.
+    if (need_tri) {
 #pragma omp for schedule(static)
-    for (int c = 0; c < kChunks; ++c) {
-      auto [t0, t1] = chunk_range(nt, c, kChunks);
-      double* P = part[c];
-      for (int t = t0; t < t1; ++t) {
-        const Vec3 x0 = at(x, tris[t][0]), x1 = at(x, tris[t][1]), x2 = at(x, tris[t][2]);
-        const Vec3 N = kernels::area_normal(x0, x1, x2);
-        const double nn = N.norm();
-        if (!(nn > 0 && nn < std::numeric_limits<double>::infinity())) {
-          P[kBad] = 1;
-          continue;
-        }
-        n_norm[t] = nn;
-        const Vec3 n = N / nn;
-        n_unit[3 * t] = n[0], n_unit[3 * t + 1] = n[1], n_unit[3 * t + 2] = n[2];
-        P[kArea] += 0.5 * nn;
-        P[kVolume] += kernels::volume_element(x0, x1, x2);
-        if (on_plaq)
-          P[kPlaq] += kernels::plaquette_energy(
-              Cq_per_triangle_.empty() ? Cq_ : Cq_per_triangle_[t], q, 0.5 * nn);
-      }
-    }
-#pragma omp single
-    {
-      for (int c = 0; c < kChunks; ++c) {
-        area += part[c][kArea];
-        volume += part[c][kVolume];
-        if (part[c][kBad] != 0) feasible = false;
-      }
-      const double kBT = units::kBT, L0 = params_.L0_nm;
-      if (on_surf)
-        c_surf = params_.scale_surface * params_.k_surface * kBT * (area - area_desired_) /
-                 (L0 * L0 * area_desired_);
-      if (on_vol)
-        c_vol = params_.scale_volume * params_.k_volume * kBT * (volume - volume_desired_) /
-                (L0 * L0 * L0 * volume_desired_);
-    }
-    if (feasible && eq15) {
-      // Eq. 15 needs W = sum_h A_alpha A_beta before the hinge pass scales its gradients.
-#pragma omp for schedule(static)
-      for (int c = 0; c < kChunks; ++c) {
-        auto [h0, h1] = chunk_range(nl, c, kChunks);
-        for (int h = h0; h < h1; ++h)
-          part[c][kW15] += 0.25 * n_norm[hinges[h].alpha] * n_norm[hinges[h].beta];
-      }
-#pragma omp single
-      for (int c = 0; c < kChunks; ++c) W15 += part[c][kW15];
-    }
-
-    // Pass 2: links and hinges, each chunk scattering into its own gradient buffer.
-    if (feasible) {
-#pragma omp for schedule(static)
-      for (int c = 0; c < kChunks; ++c) {
-        double* P = part[c];
-        double* g = want_grad ? s_.grad[c].data() : nullptr;
-        if (g) std::fill(g, g + 3 * size_t(nv), 0.0);
-        auto [l0, l1] = chunk_range(nl, c, kChunks);
-        if (on_wlc) {
-          const double* lmax_i = lmax_per_link_.empty() ? nullptr : lmax_per_link_.data();
-          const double wlc_prefactor = kBT_over_p_ * params_.scale_wlc;  // V is linear in kBT/p
-          for (int i = l0; i < l1; ++i) {
-            const int a = links[i][0], b = links[i][1];
-            const kernels::Wlc w{wlc_prefactor, lmax_i ? lmax_i[i] : lmax_};
-            double v;
-            Vec3 ga;
-            if (!kernels::link(w, at(x, a), at(x, b), v, ga)) {
-              P[kBad] = 1;
-              break;
-            }
-            P[kWlc] += v;
-            if (g) {
-              add(g, a, ga);
-              add(g, b, -ga);
-            }
-          }
-        }
-        if (on_bend) {
-          const double scale15 = eq15 ? double(nl) / W15 : 1.0;  // H / W of Eq. 15
-          for (int i = l0; i < l1; ++i) {
-            const auto& h = hinges[i];
-            const Vec3 xa = at(x, h.a), xb = at(x, h.b), xc = at(x, h.c), xd = at(x, h.d);
-            const Vec3 Na = at(n_unit, h.alpha) * n_norm[h.alpha];
-            const Vec3 Nb = at(n_unit, h.beta) * n_norm[h.beta];
-            const kernels::HingeAngle ang = kernels::hinge_angle(xa, xb, xc, xd, Na, Nb);
-            double dE;
-            const double b =
-                kernels::hinge_bending(k_bend_, cos_t0_, sin_t0_, ang.cos_theta, ang.sin_theta, dE);
-            double weight = 1.0;
-            if (eq15) {
-              const double w = 0.25 * n_norm[h.alpha] * n_norm[h.beta];
-              hinge_bend[i] = b;
-              P[kB15] += b * w;
-              weight = scale15 * w;
-            } else {
-              P[kBend] += b;
-            }
-            if (g) {
-              const double s = weight * dE;
-              add(g, h.a, s * ang.g_a);
-              add(g, h.b, s * ang.g_b);
-              add(g, h.c, s * ang.g_c);
-              add(g, h.d, s * ang.g_d);
-            }
-          }
-        }
-      }
+      for (int c = 0; c < kChunks; ++c)
+        tsum[c] = triangle_geometry(k, chunks_[c].t0, chunks_[c].t1);
 #pragma omp single
       {
         for (int c = 0; c < kChunks; ++c) {
-          if (part[c][kBad] != 0) feasible = false;
-          B15 += part[c][kB15];
+          area += tsum[c].area;
+          volume += tsum[c].volume;
+          feasible = feasible && !tsum[c].bad;
         }
+        const double kBT = units::kBT, L0 = params_.L0_nm;
+        if (on_surf)
+          c_surf = params_.scale_surface * params_.k_surface * kBT * (area - area_desired_) /
+                   (L0 * L0 * area_desired_);
+        if (on_vol)
+          c_vol = params_.scale_volume * params_.k_volume * kBT * (volume - volume_desired_) /
+                  (L0 * L0 * L0 * volume_desired_);
+        tc = {k.on_plaq || on_surf || on_vol, c_surf, c_vol};
       }
     }
+    if (feasible && k.eq15) {
+#pragma omp for schedule(static)
+      for (int c = 0; c < kChunks; ++c) wsum[c] = hinge_weight_sum(k, chunks_[c].l0, chunks_[c].l1);
+#pragma omp single
+      for (int c = 0; c < kChunks; ++c) W15 += wsum[c];
+    }
+    const double scale15 = k.eq15 ? double(nl) / W15 : 1.0;  // H / W of Eq. 15
 
-    // Pass 3: plaquette-area and volume gradients, one scatter per plaquette:
-    // dF/dx_k = (dF/dA_alpha) dA_alpha/dx_k + (dF/dOmega) N_alpha/6.
-    if (feasible && want_grad && (on_plaq || on_surf || on_vol || eq15)) {
-      const double mean15 = eq15 ? B15 / W15 : 0.0, scale15 = eq15 ? double(nl) / W15 : 0.0;
+    if (feasible && (k.on_wlc || k.on_bend || want_grad)) {  // links, hinges, plaquette gradients
 #pragma omp for schedule(static)
       for (int c = 0; c < kChunks; ++c) {
-        double* g = s_.grad[c].data();
-        auto [t0, t1] = chunk_range(nt, c, kChunks);
-        for (int t = t0; t < t1; ++t) {
-          const auto& f = tris[t];
-          const double A = 0.5 * n_norm[t];
-          double dF_dA = c_surf;
-          if (on_plaq) {
-            const double C = Cq_per_triangle_.empty() ? Cq_ : Cq_per_triangle_[t];
-            dF_dA -= params_.scale_plaquette * q * kernels::plaquette_energy(C, q, A) / A;
-          }
-          if (eq15) {
-            // Eq. 15's weights w_h = A_alpha A_beta and their mean <w>: the term
-            // (H/W) sum_h (b_h - B/W) grad w_h, gathered per plaquette over its three hinges.
-            double sum = 0;
-            for (int l : top.triangle_links()[t]) {
-              const auto& h = hinges[l];
-              const int other = h.alpha == t ? h.beta : h.alpha;
-              sum += (hinge_bend[l] - mean15) * 0.5 * n_norm[other];
-            }
-            dF_dA += scale15 * sum;
-          }
-          const Vec3 n = at(n_unit, t);
-          const Vec3 x0 = at(x, f[0]), x1 = at(x, f[1]), x2 = at(x, f[2]);
-          const Vec3 gv = (c_vol * n_norm[t] / 6.0) * n;
-          add(g, f[0], dF_dA * kernels::area_gradient(n, x1, x2) + gv);
-          add(g, f[1], dF_dA * kernels::area_gradient(n, x2, x0) + gv);
-          add(g, f[2], dF_dA * kernels::area_gradient(n, x0, x1) + gv);
-        }
+        double* g = want_grad ? s_.grad[c].data() : nullptr;
+        if (g) std::fill(s_.grad[c].begin(), s_.grad[c].end(), 0.0);
+        lsum[c] = links_and_hinges(k, chunks_[c].l0, chunks_[c].l1, g, chunks_[c].wlo, scale15, tc);
+      }
+#pragma omp single
+      for (int c = 0; c < kChunks; ++c) {
+        feasible = feasible && !lsum[c].bad;
+        B15 += lsum[c].b15;
       }
     }
 
-    // Reduction of the chunk buffers in fixed order, plus the dead loads.
+    if (feasible && want_grad && k.eq15) {
+      const double mean15 = B15 / W15;
+#pragma omp for schedule(static)
+      for (int c = 0; c < kChunks; ++c)
+        eq15_weight_gradient(k, chunks_[c].t0, chunks_[c].t1, s_.grad[c].data(), chunks_[c].wlo,
+                             mean15, scale15);
+    }
+
+    // Reduction of the chunk windows in fixed chunk order.
     if (feasible && want_grad) {
       double* out = gradient->data();
 #pragma omp for schedule(static)
       for (int v = 0; v < nv; ++v) {
-        for (int k = 0; k < 3; ++k) {
-          double s = 0;
-          for (int c = 0; c < kChunks; ++c) s += s_.grad[c].data()[3 * v + k];
-          out[3 * v + k] = s;
+        double s0 = 0, s1 = 0, s2 = 0;
+        for (int c = 0; c < kChunks; ++c) {
+          const Chunk& ch = chunks_[c];
+          if (v < ch.wlo || v > ch.whi) continue;
+          const double* b = s_.grad[c].data() + 3 * ptrdiff_t(v - ch.wlo);
+          s0 += b[0], s1 += b[1], s2 += b[2];
         }
+        out[3 * v] = s0, out[3 * v + 1] = s1, out[3 * v + 2] = s2;
       }
     }
   }
@@ -329,12 +455,12 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
   e.feasible = feasible;
   if (!feasible) return e;
   for (int c = 0; c < kChunks; ++c) {
-    e.value[int(Term::wlc)] += part[c][kWlc];
-    e.value[int(Term::plaquette)] += part[c][kPlaq];
-    e.value[int(Term::bending)] += part[c][kBend];
+    e.value[int(Term::wlc)] += lsum[c].wlc;
+    e.value[int(Term::plaquette)] += tsum[c].plaquette;
+    e.value[int(Term::bending)] += lsum[c].bending;
   }
   e.value[int(Term::plaquette)] *= params_.scale_plaquette;
-  if (eq15) e.value[int(Term::bending)] = double(nl) * B15 / W15;
+  if (k.eq15) e.value[int(Term::bending)] = double(nl) * B15 / W15;
   const double kBT = units::kBT, L0 = params_.L0_nm;
   if (on_surf)
     e.value[int(Term::surface)] = params_.scale_surface * params_.k_surface * kBT *

@@ -75,16 +75,22 @@ class Energy {
   std::array<bool, kNumTerms> active_{};
   double area_desired_ = 0, volume_desired_ = 0;
   double kBT_over_p_ = 0, lmax_ = 0, Cq_ = 0, k_bend_ = 0, cos_t0_ = 1, sin_t0_ = 0;
-  std::vector<double> lmax_per_link_;  // Reference::per_link only
+  std::vector<double> lmax_per_link_, inv_lmax_per_link_;  // Reference::per_link only
   std::vector<double> Cq_per_triangle_;
   int threads_ = 1;
 
+  // Element ranges of each chunk and the window of vertices [wlo, whi] they touch.
+  struct Chunk {
+    int l0 = 0, l1 = 0, t0 = 0, t1 = 0, wlo = 0, whi = 0;
+  };
+  std::array<Chunk, kChunks> chunks_;
+  void build_chunks();
+
   // Scratch, reused across evaluations.
   struct Scratch {
-    std::vector<double> n_unit;      // 3 per triangle
-    std::vector<double> n_norm;      // |N| = 2A per triangle
-    std::vector<double> hinge_bend;  // Eq. 15: unweighted hinge energy b_h
-    std::array<mesh::Points, kChunks> grad;
+    std::vector<double> tri;                        // per plaquette: area normal N (3), 1/|N|
+    std::vector<double> hinge_bend;                 // Eq. 15: unweighted hinge energy b_h
+    std::array<std::vector<double>, kChunks> grad;  // per-chunk gradient windows
   };
   mutable Scratch s_;
 };

@@ -2,13 +2,13 @@
 // Element kernels of Eq. 1: one small function per term, from the same expressions for value
 // and gradient. The Energy sums them over the network; tests check each against finite
 // differences. Gradients are dF/dx (the force on a vertex is minus the gradient).
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <cmath>
+
+#include "core/vec3.hpp"
 
 namespace erythro::core::kernels {
 
-using Vec3 = Eigen::Vector3d;
+using core::Vec3;
 
 // Worm-like-chain spectrin link, Eq. 9: V(L) = kBT Lmax/(4p) (3x^2 - 2x^3)/(1 - x), x = L/Lmax.
 // Its derivative is minus the Marko-Siggia force of Eq. 8:
@@ -16,13 +16,21 @@ using Vec3 = Eigen::Vector3d;
 struct Wlc {
   double kBT_over_p;  // pN
   double lmax;        // nm
+  // V and dV/dL at x = L/Lmax in [0, 1), given r = 1/(1 - x) (the hot loop shares that
+  // division with 1/L).
+  double at(double x, double r, double& tension) const {
+    tension = kBT_over_p * (0.25 * r * r - 0.25 + x);
+    return 0.25 * kBT_over_p * lmax * x * x * (3.0 - 2.0 * x) * r;
+  }
+  double at(double x, double& tension) const { return at(x, 1.0 / (1.0 - x), tension); }
   double energy(double L) const {
-    const double x = L / lmax;
-    return 0.25 * kBT_over_p * lmax * x * x * (3.0 - 2.0 * x) / (1.0 - x);
+    double t;
+    return at(L / lmax, t);
   }
   double tension(double L) const {  // dV/dL
-    const double omx = 1.0 - L / lmax;
-    return kBT_over_p * (0.25 / (omx * omx) - 0.25 + L / lmax);
+    double t;
+    at(L / lmax, t);
+    return t;
   }
   double stiffness(double L) const {  // d2V/dL2
     const double omx = 1.0 - L / lmax;
@@ -36,8 +44,9 @@ inline bool link(const Wlc& w, const Vec3& xa, const Vec3& xb, double& value, Ve
   const Vec3 d = xa - xb;
   const double L = d.norm();
   if (!(L < w.lmax)) return false;
-  value = w.energy(L);
-  grad_a = L > 0 ? Vec3((w.tension(L) / L) * d) : Vec3::Zero();
+  double tension;
+  value = w.at(L / w.lmax, tension);
+  grad_a = L > 0 ? (tension / L) * d : Vec3::Zero();
   return true;
 }
 
@@ -52,9 +61,13 @@ inline Vec3 area_gradient(const Vec3& n_unit, const Vec3& x_next, const Vec3& x_
   return 0.5 * n_unit.cross(x_prev - x_next);
 }
 
-// Plaquette term of Eq. 7, C_q / A^q, as a function of the area; dE/dA = -q E / A.
+// Plaquette term of Eq. 7, C_q / A^q, as a function of the area, and dE/dA = -q C_q / A^(q+1)
+// from the inverse area (no division: the Energy caches 1/|N| = 1/(2A)).
 inline double plaquette_energy(double C, double q, double A) {
   return q == 1.0 ? C / A : C * std::pow(A, -q);
+}
+inline double plaquette_dE_dA(double C, double q, double inv_A) {
+  return q == 1.0 ? -C * inv_A * inv_A : -q * C * std::pow(inv_A, q + 1.0);
 }
 
 // Enclosed-volume element (divergence theorem): Omega_alpha = (x_alpha . n_alpha) A_alpha / 3
@@ -63,7 +76,7 @@ inline double plaquette_energy(double C, double q, double A) {
 // telescope to zero around the fan. erythro uses the N/6 form: it needs no cross product and does
 // not depend on where the origin is.
 inline double volume_element(const Vec3& x0, const Vec3& x1, const Vec3& x2) {
-  return x0.dot(x1.cross(x2)) / 6.0;
+  return x0.dot(x1.cross(x2)) * (1.0 / 6.0);
 }
 
 // Hinge (pair of plaquettes sharing link a->b): alpha = (a,b,c), beta = (b,a,d), both
@@ -79,25 +92,35 @@ struct HingeAngle {
   Vec3 g_a, g_b, g_c, g_d;  // d theta / d x
 };
 
-inline HingeAngle hinge_angle(const Vec3& xa, const Vec3& xb, const Vec3& xc, const Vec3& xd,
-                              const Vec3& Na, const Vec3& Nb) {
-  const Vec3 e = xb - xa;
-  const double e2 = e.squaredNorm(), el = std::sqrt(e2);
-  const double Na2 = Na.squaredNorm(), Nb2 = Nb.squaredNorm();
-  const double inv_na = 1.0 / std::sqrt(Na2), inv_nb = 1.0 / std::sqrt(Nb2);
+// The angle and its gradient from the link vector e = xb - xa (length el, inverse inv_el), the
+// apexes relative
+// to a (uc = xc - xa, ud = xd - xa) and the area normals with their inverse lengths (the Energy
+// caches them per plaquette).
+inline HingeAngle hinge_angle(const Vec3& e, double el, double inv_el, const Vec3& uc,
+                              const Vec3& ud, const Vec3& Na, double inv_na, const Vec3& Nb,
+                              double inv_nb) {
   HingeAngle h;
-  h.cos_theta = Na.dot(Nb) * inv_na * inv_nb;
-  h.sin_theta = Na.cross(Nb).dot(e) * (inv_na * inv_nb / el);
+  const double inv_ab = inv_na * inv_nb;
+  h.cos_theta = Na.dot(Nb) * inv_ab;
+  h.sin_theta = Na.cross(Nb).dot(e) * (inv_ab * inv_el);
   // Moving c along n_alpha by delta turns alpha about the link by delta/h_c (h_c = |Na|/|e|
   // the height of c), flattening a convex hinge: d theta/d xc = -|e| Na/|Na|^2; likewise d.
-  h.g_c = (-el / Na2) * Na;
-  h.g_d = (-el / Nb2) * Nb;
+  h.g_c = (-el * inv_na * inv_na) * Na;
+  h.g_d = (-el * inv_nb * inv_nb) * Nb;
   // The link's ends share the rotation in proportion to the projections of c and d on the link
   // (Bridson et al. 2003); the four gradients sum to zero (translation invariance).
-  const double ca = (xc - xa).dot(e) / e2, da = (xd - xa).dot(e) / e2;
+  const double inv_e2 = inv_el * inv_el;
+  const double ca = uc.dot(e) * inv_e2, da = ud.dot(e) * inv_e2;
   h.g_a = (ca - 1.0) * h.g_c + (da - 1.0) * h.g_d;
   h.g_b = -ca * h.g_c - da * h.g_d;
   return h;
+}
+
+inline HingeAngle hinge_angle(const Vec3& xa, const Vec3& xb, const Vec3& xc, const Vec3& xd,
+                              const Vec3& Na, const Vec3& Nb) {
+  const Vec3 e = xb - xa;
+  const double el = e.norm();
+  return hinge_angle(e, el, 1.0 / el, xc - xa, xd - xa, Na, 1.0 / Na.norm(), Nb, 1.0 / Nb.norm());
 }
 
 // Bending of one hinge, Eq. 4 with Eq. 5: k [1 - cos(theta - theta0)]

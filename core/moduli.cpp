@@ -11,8 +11,6 @@
 
 namespace erythro::core {
 
-using kernels::Vec3;
-
 namespace {
 
 // The three link directions of the triangular lattice and the unit cell's two plaquettes.

@@ -29,7 +29,7 @@ void write_surface(const std::string& path, const Surface& surface);
 // A named data array for VTK output: `components` values per vertex or per triangle.
 struct Field {
   std::string name;
-  int components = 1;         // 1 (scalar) or 3 (vector)
+  int components = 1;          // 1 (scalar) or 3 (vector)
   std::vector<double> values;  // size components * count, vertex- or triangle-major
 };
 

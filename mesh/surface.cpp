@@ -60,6 +60,22 @@ Topology Topology::from_triangles(int num_vertices, std::vector<Triangle> triang
                     tri_str(triangles, sorted[i - 1].second));
   }
 
+  // Canonical order: each triangle rotated so its smallest vertex leads (orientation kept), the
+  // list sorted. Links and plaquettes are then listed by their smallest vertex, which the
+  // Energy's chunked loops rely on for locality. Messages still name the input's face index.
+  const std::vector<Triangle> input = triangles;
+  std::vector<int> original(nt);
+  {
+    for (auto& f : triangles) std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+    std::iota(original.begin(), original.end(), 0);
+    std::sort(original.begin(), original.end(),
+              [&](int a, int b) { return triangles[a] < triangles[b]; });
+    std::vector<Triangle> sorted(nt);
+    for (int t = 0; t < nt; ++t) sorted[t] = triangles[original[t]];
+    triangles = std::move(sorted);
+  }
+  auto named = [&](int t) { return tri_str(input, original[t]); };
+
   // Directed edges grouped by their undirected key: each group must hold exactly two opposite
   // half-edges (closed, edge-manifold, consistently oriented).
   struct HalfEdge {
@@ -86,18 +102,16 @@ Topology Topology::from_triangles(int num_vertices, std::vector<Triangle> triang
     const std::string edge =
         "edge " + std::to_string(half[i].lo) + "-" + std::to_string(half[i].hi);
     if (j - i == 1)
-      throw Error(where + edge + " belongs only to " + tri_str(triangles, half[i].tri) +
+      throw Error(where + edge + " belongs only to " + named(half[i].tri) +
                   ": the surface is open (has a boundary), but a cell must be closed");
     if (j - i > 2)
       throw Error(where + edge + " is shared by " + std::to_string(j - i) +
-                  " triangles (non-manifold), e.g. " + tri_str(triangles, half[i].tri) + ", " +
-                  tri_str(triangles, half[i + 1].tri) + " and " +
-                  tri_str(triangles, half[i + 2].tri));
+                  " triangles (non-manifold), e.g. " + named(half[i].tri) + ", " +
+                  named(half[i + 1].tri) + " and " + named(half[i + 2].tri));
     const HalfEdge &h0 = half[i], &h1 = half[i + 1];
     if (h0.from == h1.from)
-      throw Error(where + tri_str(triangles, h0.tri) + " and " + tri_str(triangles, h1.tri) +
-                  " traverse their shared " + edge +
-                  " in the same direction: the orientation is inconsistent");
+      throw Error(where + named(h0.tri) + " and " + named(h1.tri) + " traverse their shared " +
+                  edge + " in the same direction: the orientation is inconsistent");
     // alpha is the triangle in which the link runs lo -> hi.
     const HalfEdge& ha = (h0.from == h0.lo) ? h0 : h1;
     const HalfEdge& hb = (h0.from == h0.lo) ? h1 : h0;
@@ -178,7 +192,9 @@ void validate_geometry(const Topology& topology, const Points& x, const std::str
         std::max({e1.squaredNorm(), e2.squaredNorm(), (x.col(f[2]) - x.col(f[1])).squaredNorm()});
     // Zero area to rounding: the plaquette term and the normals are undefined there.
     if (!(e1.cross(e2).norm() > 1e-12 * scale))
-      throw Error(where + tri_str(tris, t) + " has zero area (collinear or coincident vertices)");
+      throw Error(where + "the triangle with vertices (" + std::to_string(f[0]) + " " +
+                  std::to_string(f[1]) + " " + std::to_string(f[2]) +
+                  ") has zero area (collinear or coincident vertices)");
   }
   const double volume = enclosed_volume(topology, x);
   if (!(volume > 0))

@@ -35,7 +35,9 @@ class Topology {
   // Builds links, hinges and degrees from an indexed face list and validates it: indices in
   // range, no degenerate or duplicate faces, every edge shared by exactly two faces with
   // opposite orientation, manifold vertex fans, no unused vertex, one connected component.
-  // Throws erythro::Error naming the offending face, edge or vertex. `source` prefixes messages.
+  // Throws erythro::Error naming the offending face (by its index in `triangles`), edge or
+  // vertex; `source` prefixes messages. The triangles are stored in a canonical order: each
+  // rotated so its smallest vertex leads (orientation kept), the list sorted.
   static Topology from_triangles(int num_vertices, std::vector<Triangle> triangles,
                                  const std::string& source = "mesh");
 

@@ -7,6 +7,7 @@
 #include "core/energy.hpp"
 #include "core/moduli.hpp"
 #include "mesh/atomic_file.hpp"
+#include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "studies/cli_params.hpp"
@@ -60,7 +61,9 @@ Action add_demo_command(CLI::App& app) {
   o->flags.add_to(*cmd);
   return [o] {
     const core::Parameters params = o->flags.resolve();
-    std::filesystem::create_directories(o->out);
+    std::error_code ec;
+    std::filesystem::create_directories(o->out, ec);
+    if (ec) throw Error("cannot create the output folder " + o->out + ": " + ec.message());
     auto t0 = std::chrono::steady_clock::now();
     std::cout << "[1/4] network: level-6 icosahedron (40,962 vertices) on the Eq. 14 sphere, "
                  "12,289 deleted at random (seed "

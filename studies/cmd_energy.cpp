@@ -27,7 +27,8 @@ Action add_energy_command(CLI::App& app) {
   cmd->add_option("--tweezers-force", o->tweezers_force,
                   "total optical-tweezers force F (pN) on the 5% of vertices at largest and "
                   "smallest x [0]");
-  cmd->add_option("--threads", o->threads, "threads for the energy loops [all cores, max 4]");
+  cmd->add_option("--threads", o->threads, "threads for the energy loops [all cores, max 4]")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", o->out, "also write the JSON to this file (atomically)");
   o->flags.add_to(*cmd);
   return [o] {
@@ -48,8 +49,9 @@ Action add_energy_command(CLI::App& app) {
     nlohmann::json j = energy_report(energy, s.x);
     j["mesh"] = o->mesh;
     const std::string text = j.dump(2);
-    std::cout << text << '\n';
+    // The file first: if it cannot be written, the run fails without printing a result.
     if (!o->out.empty()) write_atomically(o->out, [&](std::ostream& os) { os << text << '\n'; });
+    std::cout << text << '\n';
     return 0;
   };
 }

@@ -48,9 +48,14 @@ nlohmann::json energy_report(const core::Energy& energy, const mesh::Points& x,
                              mesh::Points* gradient_out) {
   mesh::Points g;
   const core::EnergyTerms e = energy.evaluate(x, &g);
-  if (!e.feasible)
-    throw Error("the network is outside the energy's domain: " +
-                core::describe_infeasibility(energy, x));
+  if (!e.feasible) {
+    const std::string why = core::describe_infeasibility(energy, x);
+    if (!why.empty()) throw Error("the network is outside the energy's domain: " + why);
+    // Every element is in range, so the parameters overflow the energy (e.g. an enormous L0).
+    throw Error(
+        "the energy is not finite although every link, plaquette and vertex is in "
+        "range: check the parameters");
+  }
   const auto& top = energy.topology();
   const ForceResidual r = force_residual(g);
   nlohmann::json j = {{"energy_pN_nm", energy_json(e)},

@@ -7,7 +7,8 @@ function(erythro_tests folder)
     get_filename_component(stem ${source} NAME_WE)
     set(target ${folder}_${stem})
     add_executable(${target} ${source})
-    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest_main)
+    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
+    add_dependencies(${target} erythro)  # end-to-end tests run the program
     target_compile_definitions(${target} PRIVATE
       ERYTHRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       ERYTHRO_BINARY="$<TARGET_FILE:erythro>")

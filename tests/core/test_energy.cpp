@@ -2,6 +2,7 @@
 // total, rigid-motion invariance, the bending energy of spheres, and the feasible set.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 

@@ -201,7 +201,7 @@ TEST(SurfaceErrors, InwardOrientation) {
 TEST(SurfaceErrors, ZeroAreaTriangle) {
   FaceList m = tetrahedron();
   m.x.col(3) << 0.5, 0.5, 0;  // on the segment between vertices 1 and 2
-  EXPECT_THAT(surface_error(m), HasSubstr("triangle 3 (1 2 3) has zero area"));
+  EXPECT_THAT(surface_error(m), HasSubstr("vertices (1 2 3) has zero area"));
 }
 
 TEST(SurfaceErrors, NanCoordinate) {

@@ -1,0 +1,572 @@
+// End-to-end tests of the `erythro` program: each test runs the built binary in its own temp
+// folder, parses its JSON output and checks the numbers against values computed here from the
+// paper's formulas (Eqs. 2-4, 7, 9, 15, dead loads) and from the mesh files themselves; bad input
+// must fail with a non-zero exit, a message naming the problem and no output file.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mesh/io.hpp"
+#include "mesh/surface.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using ::testing::AllOf;
+using ::testing::ContainsRegex;
+using ::testing::HasSubstr;
+using Args = std::vector<std::string>;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kBT = 1.380649e-23 * 300.0 * 1e21;  // pN nm at 300 K
+constexpr double kR = 3270.0;                        // Eq. 14 sphere radius (nm)
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Shortest text that reads back as the same double.
+std::string exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+double rel_diff(double a, double b) {
+  return std::abs(a - b) / std::max(std::abs(b), 1e-300);
+}
+
+struct Result {
+  int status = -1;  // exit status, or -1 if the program did not exit normally
+  std::string out, err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    root_ = fs::temp_directory_path() /
+            ("erythro_cli_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(root_);
+    fs::create_directories(root_ / "work");
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  // A file in the test's work folder (which holds inputs and outputs only).
+  std::string file(const std::string& name) const { return (root_ / "work" / name).string(); }
+  std::set<std::string> work_files() const {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(root_ / "work"))
+      names.insert(e.path().filename().string());
+    return names;
+  }
+
+  // Runs erythro with `args`; stdout through a pipe, stderr through a file outside work/.
+  Result run(const Args& args) const {
+    const fs::path err = root_ / "stderr.txt";
+    std::string cmd = shell_quote(ERYTHRO_BINARY);
+    for (const auto& a : args) cmd.append(" ").append(shell_quote(a));
+    cmd.append(" 2>").append(shell_quote(err.string()));
+    Result r;
+    FILE* pipe = ::popen(cmd.c_str(), "r");
+    if (!pipe) {
+      ADD_FAILURE() << "popen failed: " << cmd;
+      return r;
+    }
+    char buf[4096];
+    for (size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) r.out.append(buf, n);
+    const int st = ::pclose(pipe);
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.err = read_text(err);
+    fs::remove(err);
+    return r;
+  }
+
+  // Runs a command that must succeed and print one JSON object.
+  json run_json(const Args& args) const {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 0) << "stderr: " << r.err;
+    try {
+      return json::parse(r.out);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "stdout is not JSON (" << e.what() << "): " << r.out;
+      return json::object();
+    }
+  }
+
+  // Runs a command that must fail; checks nothing was written to stdout or to work/.
+  Result run_failing(const Args& args) const {
+    const auto before = work_files();
+    Result r = run(args);
+    EXPECT_NE(r.status, 0) << "stdout: " << r.out;
+    EXPECT_NE(r.status, -1) << "the program crashed; stderr: " << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(work_files(), before) << "a failed run left a file behind";
+    return r;
+  }
+
+  // `erythro mesh --level 3` (642 vertices on the R = 3270 nm sphere) written to `name`.
+  json make_level3(const std::string& name) const {
+    return run_json({"mesh", "--level", "3", "--out", file(name)});
+  }
+
+  fs::path root_;
+};
+
+// At R = 3270 nm the level-3 links (~540 nm) are beyond the global Lmax = 3.17 * 75 nm, so the
+// energy tests use each link's own length as its reference (Lmax_i = 3.17 L_i).
+const Args kPerLink = {"--reference", "per_link"};
+
+Args concat(Args a, const Args& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// ---- geometry of the mesh files, computed here -------------------------------------------
+
+double sum_link_lengths(const erythro::mesh::Surface& s) {
+  double sum = 0;
+  for (const auto& l : s.topology.links()) sum += (s.x.col(l[0]) - s.x.col(l[1])).norm();
+  return sum;
+}
+
+// Eq. 4 (weighted = false) or Eq. 15 (hinges weighted by A_alpha A_beta / <A_alpha A_beta>):
+// sum over hinges of k_bend [1 - cos(theta - theta0)], with the sign rule of Eq. 5.
+double bending_energy(const erythro::mesh::Surface& s, double k_bend_kBT, double theta0_deg,
+                      bool weighted) {
+  const auto& x = s.x;
+  std::vector<double> e, w;
+  for (const auto& h : s.topology.hinges()) {
+    const Eigen::Vector3d xa = x.col(h.a), xb = x.col(h.b), xc = x.col(h.c), xd = x.col(h.d);
+    const Eigen::Vector3d Na = (xb - xa).cross(xc - xa), Nb = (xa - xb).cross(xd - xb);
+    const Eigen::Vector3d na = Na.normalized(), nb = Nb.normalized();
+    const Eigen::Vector3d ca = (xa + xb + xc) / 3, cb = (xa + xb + xd) / 3;
+    const double cos_t = na.dot(nb);
+    const double sin_t = ((na - nb).dot(ca - cb) >= 0 ? 1 : -1) * na.cross(nb).norm();
+    const double t0 = theta0_deg * kPi / 180;
+    e.push_back(1 - (cos_t * std::cos(t0) + sin_t * std::sin(t0)));
+    w.push_back(0.25 * Na.norm() * Nb.norm());  // A_alpha A_beta
+  }
+  double mean_w = 0;
+  for (double v : w) mean_w += v / w.size();
+  double sum = 0;
+  for (size_t i = 0; i < e.size(); ++i) sum += e[i] * (weighted ? w[i] / mean_w : 1.0);
+  return k_bend_kBT * kBT * sum;
+}
+
+void expect_energy_keys(const json& E) {
+  std::set<std::string> keys;
+  for (const auto& [k, v] : E.items()) keys.insert(k);
+  EXPECT_EQ(keys, (std::set<std::string>{"wlc", "plaquette", "bending", "surface", "volume", "load",
+                                         "total"}));
+  double sum = 0;
+  for (const char* k : {"wlc", "plaquette", "bending", "surface", "volume", "load"})
+    sum += E.at(k).get<double>();
+  EXPECT_LT(rel_diff(E.at("total").get<double>(), sum), 1e-9) << E.dump();
+}
+
+// ---- help and usage ----------------------------------------------------------------------
+
+TEST_F(Cli, HelpListsEverySubcommand) {
+  const Result r = run({"--help"});
+  EXPECT_EQ(r.status, 0);
+  for (const char* sub : {"energy", "moduli", "mesh", "demo"}) EXPECT_THAT(r.out, HasSubstr(sub));
+  for (const char* sub : {"energy", "moduli", "mesh", "demo"}) {
+    const Result s = run({sub, "--help"});
+    EXPECT_EQ(s.status, 0) << sub;
+    EXPECT_THAT(s.out, HasSubstr("Usage")) << sub;
+  }
+}
+
+TEST_F(Cli, NoSubcommandFails) {
+  const Result r = run_failing({});
+  EXPECT_THAT(r.err, HasSubstr("subcommand"));
+}
+
+// ---- erythro mesh + erythro energy --------------------------------------------------------
+
+TEST_F(Cli, MeshLevel3CountsAreaVolume) {
+  const json m = make_level3("x.off");
+  EXPECT_EQ(m.at("out"), file("x.off"));
+  EXPECT_EQ(m.at("counts"),
+            (json{{"vertices", 642}, {"links", 1920}, {"triangles", 1280}, {"hinges", 1920}}));
+  // The inscribed polyhedron is slightly smaller than the sphere.
+  const double A = m.at("area_nm2"), V = m.at("volume_nm3");
+  EXPECT_LT(A, 4 * kPi * kR * kR);
+  EXPECT_GT(A, 0.98 * 4 * kPi * kR * kR);
+  EXPECT_LT(V, 4.0 / 3 * kPi * kR * kR * kR);
+  EXPECT_GT(V, 0.98 * 4.0 / 3 * kPi * kR * kR * kR);
+  // Every vertex lies on the sphere.
+  const auto s = erythro::mesh::read_surface(file("x.off"));
+  EXPECT_EQ(s.x.cols(), 642);
+  for (Eigen::Index v = 0; v < s.x.cols(); ++v) EXPECT_NEAR(s.x.col(v).norm(), kR, 1e-6 * kR);
+  EXPECT_LT(rel_diff(A, erythro::mesh::total_area(s.topology, s.x)), 1e-12);
+}
+
+TEST_F(Cli, EnergyOfLevel3Sphere) {
+  const json m = make_level3("x.off");
+  const json j = run_json(concat({"energy", file("x.off")}, kPerLink));
+  const json& E = j.at("energy_pN_nm");
+  expect_energy_keys(E);
+
+  const double A = j.at("area_nm2"), V = j.at("volume_nm3");
+  EXPECT_LT(rel_diff(A, m.at("area_nm2")), 1e-9);
+  EXPECT_LT(rel_diff(V, m.at("volume_nm3")), 1e-9);
+  EXPECT_LT(rel_diff(A, 4 * kPi * kR * kR), 0.02);
+  EXPECT_LT(rel_diff(V, 4.0 / 3 * kPi * kR * kR * kR), 0.02);
+  EXPECT_LT(rel_diff(j.at("area_desired_nm2"), A), 1e-12);
+  EXPECT_LT(rel_diff(j.at("volume_desired_nm3"), V), 1e-12);
+
+  EXPECT_EQ(j.at("counts"),
+            (json{{"vertices", 642}, {"links", 1920}, {"triangles", 1280}, {"hinges", 1920}}));
+  const json& h = j.at("degree_histogram");
+  EXPECT_EQ(h.size(), 2u) << h.dump();
+  EXPECT_NEAR(h.at("5").get<double>(), 12.0 / 642 * 100, 1e-9);
+  EXPECT_NEAR(h.at("6").get<double>(), 630.0 / 642 * 100, 1e-9);
+  EXPECT_EQ(j.at("mesh"), file("x.off"));
+
+  // The mesh is its own reference: no area or volume energy, no load.
+  EXPECT_NEAR(E.at("surface").get<double>(), 0, 1e-12);
+  EXPECT_NEAR(E.at("volume").get<double>(), 0, 1e-12);
+  EXPECT_EQ(E.at("load").get<double>(), 0);
+
+  // Per-link reference: every link sits at x0 = L0/Lmax = 1/3.17, so with Eq. 9
+  // sum_i V_i = kBT Lmax_i/(4p) (3x0^2 - 2x0^3)/(1-x0), and the stress-free C_alpha of Eq. 7
+  // (q = 1) gives sum_alpha C_alpha/A_alpha = f(L0) sum_i L_i / 2, f the WLC tension.
+  const auto s = erythro::mesh::read_surface(file("x.off"));
+  const double sumL = sum_link_lengths(s), x0 = 1 / 3.17, p = 7.5;
+  const double wlc = kBT * 3.17 / (4 * p) * (3 * x0 * x0 - 2 * x0 * x0 * x0) / (1 - x0) * sumL;
+  const double tension = kBT / p * (0.25 / ((1 - x0) * (1 - x0)) - 0.25 + x0);
+  EXPECT_LT(rel_diff(E.at("wlc"), wlc), 1e-9);
+  EXPECT_LT(rel_diff(E.at("plaquette"), tension * sumL / 2), 1e-9);
+  // Eq. 4 with the tweezers set: k_bend = 200 kBT, theta0 = 1 degree; convex, so theta > 0.
+  EXPECT_LT(rel_diff(E.at("bending"), bending_energy(s, 200, 1, false)), 1e-9);
+  EXPECT_GT(E.at("bending").get<double>(), 0);
+  EXPECT_EQ(j.at("parameters").at("bending"), "eq4");
+  EXPECT_EQ(j.at("parameters").at("reference"), "per_link");
+}
+
+TEST_F(Cli, SurfaceAndVolumeConstraints) {
+  const json m = make_level3("x.off");
+  const double A = m.at("area_nm2"), V = m.at("volume_nm3");
+  const double Ad = 0.9 * A, Vd = 1.1 * V, L0 = 75;
+  const json j = run_json(
+      concat({"energy", file("x.off"), "--area", exact(Ad), "--volume", exact(Vd)}, kPerLink));
+  EXPECT_EQ(j.at("area_desired_nm2").get<double>(), Ad);
+  EXPECT_EQ(j.at("volume_desired_nm3").get<double>(), Vd);
+  const json& E = j.at("energy_pN_nm");
+  expect_energy_keys(E);
+  // Eq. 3 and Eq. 2, k_surface = k_volume = 600.
+  EXPECT_LT(rel_diff(E.at("surface"), 600 * (A - Ad) * (A - Ad) * kBT / (2 * L0 * L0 * Ad)), 1e-9);
+  EXPECT_LT(rel_diff(E.at("volume"), 600 * (V - Vd) * (V - Vd) * kBT / (2 * L0 * L0 * L0 * Vd)),
+            1e-9);
+  // The constraints do not touch the other terms.
+  const json base = run_json(concat({"energy", file("x.off")}, kPerLink));
+  for (const char* k : {"wlc", "plaquette", "bending"})
+    EXPECT_EQ(E.at(k), base.at("energy_pN_nm").at(k)) << k;
+}
+
+TEST_F(Cli, ScaleBendingZeroSwitchesBendingOff) {
+  make_level3("x.off");
+  const json base = run_json(concat({"energy", file("x.off")}, kPerLink));
+  const json j = run_json(concat({"energy", file("x.off"), "--scale-bending", "0"}, kPerLink));
+  const json& E = j.at("energy_pN_nm");
+  expect_energy_keys(E);
+  EXPECT_EQ(E.at("bending").get<double>(), 0);
+  EXPECT_GT(base.at("energy_pN_nm").at("bending").get<double>(), 0);
+  for (const char* k : {"wlc", "plaquette"}) EXPECT_EQ(E.at(k), base.at("energy_pN_nm").at(k));
+}
+
+TEST_F(Cli, TweezersLoadEnergy) {
+  make_level3("x.off");
+  const double F = 100;
+  const json j = run_json(concat({"energy", file("x.off"), "--tweezers-force", "100"}, kPerLink));
+  const json& E = j.at("energy_pN_nm");
+  expect_energy_keys(E);
+  // +F/n on the 5% of vertices (32 of 642) at largest x, -F/n on the 5% at smallest x; the
+  // dead-load energy -sum f.x is then -(F/n)(sum x_top - sum x_bottom) < 0.
+  const auto s = erythro::mesh::read_surface(file("x.off"));
+  std::vector<double> xs(s.x.row(0).begin(), s.x.row(0).end());
+  std::sort(xs.begin(), xs.end());
+  const int n = 32;
+  double top = 0, bottom = 0;
+  for (int i = 0; i < n; ++i) top += xs[xs.size() - 1 - i], bottom += xs[i];
+  const double load = -(F / n) * (top - bottom);
+  EXPECT_LT(load, 0);
+  EXPECT_LT(E.at("load").get<double>(), 0);
+  EXPECT_LT(rel_diff(E.at("load"), load), 1e-9);
+  // Opposite force, opposite energy.
+  const json k = run_json(concat({"energy", file("x.off"), "--tweezers-force", "-100"}, kPerLink));
+  EXPECT_LT(rel_diff(k.at("energy_pN_nm").at("load"), -load), 1e-9);
+}
+
+TEST_F(Cli, Eq15ChangesBendingOnly) {
+  make_level3("x.off");
+  const json a = run_json(concat({"energy", file("x.off")}, kPerLink));
+  const json b = run_json(concat({"energy", file("x.off"), "--bending", "eq15"}, kPerLink));
+  const json &Ea = a.at("energy_pN_nm"), &Eb = b.at("energy_pN_nm");
+  expect_energy_keys(Eb);
+  EXPECT_EQ(b.at("parameters").at("bending"), "eq15");
+  EXPECT_NE(Ea.at("bending").get<double>(), Eb.at("bending").get<double>());
+  EXPECT_EQ(Ea.at("wlc"), Eb.at("wlc"));
+  EXPECT_EQ(Ea.at("plaquette"), Eb.at("plaquette"));
+  const auto s = erythro::mesh::read_surface(file("x.off"));
+  EXPECT_LT(rel_diff(Eb.at("bending"), bending_energy(s, 200, 1, true)), 1e-9);
+}
+
+TEST_F(Cli, PlyAndOffGiveIdenticalEnergy) {
+  const json mo = make_level3("x.off");
+  const json mp = make_level3("x.ply");
+  EXPECT_EQ(mo.at("area_nm2"), mp.at("area_nm2"));
+  json a = run_json(concat({"energy", file("x.off"), "--tweezers-force", "50"}, kPerLink));
+  json b = run_json(concat({"energy", file("x.ply"), "--tweezers-force", "50"}, kPerLink));
+  EXPECT_EQ(a.at("mesh"), file("x.off"));
+  EXPECT_EQ(b.at("mesh"), file("x.ply"));
+  a.erase("mesh");
+  b.erase("mesh");
+  EXPECT_EQ(a, b);
+}
+
+TEST_F(Cli, EnergyOutFileHoldsTheSameJson) {
+  make_level3("x.off");
+  const Result r = run(concat({"energy", file("x.off"), "--out", file("e.json")}, kPerLink));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(read_text(file("e.json")), r.out);
+  EXPECT_EQ(json::parse(read_text(file("e.json"))), json::parse(r.out));
+  EXPECT_EQ(work_files(), (std::set<std::string>{"x.off", "e.json"}));  // no temporary left
+}
+
+// ---- erythro moduli ------------------------------------------------------------------------
+
+// Closed forms for the triangular WLC network with q = 1, derived here (f the WLC tension):
+// mu = sqrt(3)/4 (f'(L0) + 3 f(L0)/L0), K = 2 mu, E = 8 mu/3, nu = 1/3,
+// kappa = k_bend cos(theta0) / (2 sqrt 3).
+struct Expected {
+  double mu, K, E, nu, kappa;
+};
+Expected closed_form(double p, double k_bend_kBT, double theta0_deg) {
+  const double L0 = 75, lmax = 3.17 * L0, x = L0 / lmax;
+  const double f = kBT / p * (0.25 / ((1 - x) * (1 - x)) - 0.25 + x);
+  const double df = kBT / (p * lmax) * (0.5 / std::pow(1 - x, 3) + 1);
+  const double mu = std::sqrt(3.0) / 4 * (df + 3 * f / L0) * 1000;  // pN/nm -> uN/m
+  // About the flat patch, k_bend [1 - cos(theta - theta0)] has curvature k_bend cos(theta0).
+  const double k = k_bend_kBT * kBT * 1e-21 * std::cos(theta0_deg * kPi / 180);  // J
+  return {mu, 2 * mu, 8 * mu / 3, 1.0 / 3, k / (2 * std::sqrt(3.0))};
+}
+
+void expect_moduli(const json& j, const Expected& want, const Expected& paper) {
+  const std::pair<const char*, double Expected::*> rows[] = {{"mu_uN_per_m", &Expected::mu},
+                                                             {"K_uN_per_m", &Expected::K},
+                                                             {"E_uN_per_m", &Expected::E},
+                                                             {"nu", &Expected::nu},
+                                                             {"kappa_J", &Expected::kappa}};
+  for (const auto& [key, field] : rows) {
+    const double measured = j.at(key).at("measured"), closed = j.at(key).at("closed_form");
+    EXPECT_LT(rel_diff(measured, closed), 1e-6) << key;
+    EXPECT_LT(rel_diff(measured, want.*field), 1e-6) << key;
+    EXPECT_LT(rel_diff(measured, paper.*field), key == std::string("nu") ? 1e-6 : 0.02) << key;
+  }
+  for (const char* key : {"kappa_c_J", "kappa_g_J"})
+    EXPECT_LT(rel_diff(j.at(key).at("measured"), j.at(key).at("closed_form")), 1e-6) << key;
+}
+
+TEST_F(Cli, ModuliTweezersSet) {
+  const json j = run_json({"moduli", "--json"});
+  expect_moduli(j, closed_form(7.5, 200, 1), {8.3, 16.6, 22.1, 1.0 / 3, 2.4e-19});
+}
+
+TEST_F(Cli, ModuliDeflationSet) {
+  const json j = run_json({"moduli", "--preset", "deflation", "--json"});
+  expect_moduli(j, closed_form(5.625, 69, 0), {11, 22, 29, 1.0 / 3, 8.3e-20});
+  // The preset is the tweezers set with p, k_bend and theta0 replaced.
+  EXPECT_EQ(run_json({"moduli", "--p", "5.625", "--k-bend", "69", "--theta0", "0", "--json"}), j);
+}
+
+TEST_F(Cli, ModuliTable) {
+  const Result r = run({"moduli"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, AllOf(HasSubstr("mu"), HasSubstr("closed form"), HasSubstr("kappa"),
+                           HasSubstr("8.30")));
+}
+
+// ---- erythro demo --------------------------------------------------------------------------
+
+TEST_F(Cli, DemoWritesReportAndNetwork) {
+  const std::string out = file("demo");
+  const Result r = run({"demo", "--out", out});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, AllOf(HasSubstr(out + "/demo.json"), HasSubstr(out + "/network.ply"),
+                           HasSubstr(out + "/network.vtp")));
+
+  const json d = json::parse(read_text(out + "/demo.json"));
+  EXPECT_EQ(d.at("network").at("counts").at("vertices"), 28673);
+  double percent = 0;
+  for (const auto& [k, v] : d.at("network").at("degree_histogram").items())
+    percent += v.get<double>();
+  EXPECT_NEAR(percent, 100, 1e-9);
+  for (const char* key : {"energy_eq4", "energy_eq15"}) {
+    const json& e = d.at(key);
+    expect_energy_keys(e.at("energy_pN_nm"));
+    EXPECT_EQ(e.at("counts").at("vertices"), 28673) << key;
+    EXPECT_LT(rel_diff(e.at("area_nm2"), 4 * kPi * kR * kR), 0.01) << key;
+    EXPECT_NEAR(e.at("energy_pN_nm").at("surface").get<double>(), 0, 1e-9) << key;
+    EXPECT_NEAR(e.at("energy_pN_nm").at("volume").get<double>(), 0, 1e-9) << key;
+  }
+  EXPECT_EQ(d.at("energy_eq4").at("energy_pN_nm").at("wlc"),
+            d.at("energy_eq15").at("energy_pN_nm").at("wlc"));
+  EXPECT_NE(d.at("energy_eq4").at("energy_pN_nm").at("bending"),
+            d.at("energy_eq15").at("energy_pN_nm").at("bending"));
+  EXPECT_LT(rel_diff(d.at("moduli").at("mu_uN_per_m").at("measured"), 8.3), 0.02);
+
+  const auto s = erythro::mesh::read_surface(out + "/network.ply");
+  EXPECT_EQ(s.x.cols(), 28673);
+  EXPECT_LT(rel_diff(erythro::mesh::total_area(s.topology, s.x), d.at("energy_eq4").at("area_nm2")),
+            1e-12);
+  const std::string vtp = read_text(out + "/network.vtp");
+  EXPECT_THAT(vtp, AllOf(HasSubstr("\"degree\""), HasSubstr("\"force_pN\""),
+                         HasSubstr("\"displacement_nm\"")));
+}
+
+TEST_F(Cli, DemoOutIsAFile) {
+  std::ofstream(file("taken")) << "x";
+  const Result r = run_failing({"demo", "--out", file("taken")});
+  EXPECT_EQ(r.status, 2) << r.err;  // a user error, not an internal one
+  EXPECT_THAT(r.err, AllOf(HasSubstr("output folder"), HasSubstr(file("taken"))));
+}
+
+// ---- bad input -----------------------------------------------------------------------------
+
+TEST_F(Cli, MissingMeshFile) {
+  const Result r = run_failing({"energy", file("nope.off"), "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("erythro: error"), HasSubstr(file("nope.off"))));
+}
+
+TEST_F(Cli, TruncatedOff) {
+  make_level3("x.off");
+  // Header (2 lines) and the first 10 of 642 vertices.
+  std::ifstream in(file("x.off"));
+  std::ofstream cut(file("cut.off"));
+  std::string line;
+  for (int i = 0; i < 12 && std::getline(in, line); ++i) cut << line << '\n';
+  cut.close();
+  const Result r = run_failing({"energy", file("cut.off"), "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr(file("cut.off") + ":"), ContainsRegex("off:[0-9]+:"),
+                           HasSubstr("10 of 642 vertices")));
+}
+
+TEST_F(Cli, OpenMeshTetrahedronMissingAFace) {
+  std::ofstream(file("open.off")) << "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+                                     "3 0 2 1\n3 0 1 3\n3 0 3 2\n";
+  const Result r = run_failing({"energy", file("open.off"), "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr(file("open.off")), HasSubstr("closed surface")));
+}
+
+TEST_F(Cli, OpenMeshOctahedronMissingAFace) {
+  std::ofstream(file("open.off")) << "OFF\n6 7 0\n1 0 0\n-1 0 0\n0 1 0\n0 -1 0\n0 0 1\n0 0 -1\n"
+                                     "3 0 2 4\n3 2 1 4\n3 1 3 4\n3 3 0 4\n"
+                                     "3 2 0 5\n3 1 2 5\n3 3 1 5\n";
+  const Result r = run_failing({"energy", file("open.off"), "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr(file("open.off")), HasSubstr("open"), HasSubstr("edge")));
+}
+
+TEST_F(Cli, NegativePersistenceLength) {
+  make_level3("x.off");
+  const Result r = run_failing({"energy", file("x.off"), "--p", "-1", "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("parameter p"), HasSubstr("-1"), HasSubstr("out of range")));
+  EXPECT_THAT(run_failing({"moduli", "--p", "-1"}).err, HasSubstr("parameter p"));
+}
+
+TEST_F(Cli, LmaxRatioBelowOne) {
+  make_level3("x.off");
+  const Result r =
+      run_failing({"energy", file("x.off"), "--lmax-ratio", "0.5", "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("lmax_ratio"), HasSubstr("0.5"), HasSubstr("out of range")));
+}
+
+TEST_F(Cli, ZeroPlaquetteExponent) {
+  make_level3("x.off");
+  const Result r = run_failing({"energy", file("x.off"), "--q", "0", "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("parameter q"), HasSubstr("out of range")));
+}
+
+TEST_F(Cli, UnknownFlag) {
+  make_level3("x.off");
+  const Result r = run_failing({"energy", file("x.off"), "--bogus", "--out", file("e.json")});
+  EXPECT_THAT(r.err, HasSubstr("--bogus"));
+}
+
+TEST_F(Cli, MistypedValue) {
+  make_level3("x.off");
+  const Result r = run_failing({"energy", file("x.off"), "--p", "abc", "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("--p"), HasSubstr("abc")));
+}
+
+TEST_F(Cli, UnknownBendingModel) {
+  make_level3("x.off");
+  const Result r =
+      run_failing({"energy", file("x.off"), "--bending", "eq5", "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("--bending"), HasSubstr("eq5")));
+}
+
+TEST_F(Cli, NegativeThreads) {
+  make_level3("x.off");
+  const Result r =
+      run_failing({"energy", file("x.off"), "--threads", "-3", "--out", file("e.json")});
+  EXPECT_THAT(r.err, HasSubstr("--threads"));
+}
+
+TEST_F(Cli, MeshLevelOutOfRange) {
+  const Result r = run_failing({"mesh", "--level", "12", "--out", file("x.off")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("--level"), HasSubstr("12")));
+}
+
+TEST_F(Cli, MeshNegativeRadius) {
+  const Result r =
+      run_failing({"mesh", "--surface", "sphere", "--radius", "-5", "--out", file("x.off")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("--radius"), HasSubstr("-5"), HasSubstr("out of range")));
+}
+
+TEST_F(Cli, LinksBeyondLmax) {
+  run_json({"mesh", "--level", "1", "--radius", "100000", "--out", file("big.off")});
+  const Result r = run_failing({"energy", file("big.off"), "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("Lmax"), HasSubstr("237.75"),
+                           ContainsRegex("link [0-9]+ \\([0-9]+-[0-9]+\\)")));
+}
+
+TEST_F(Cli, OverflowingParametersAreNamedAsSuch) {
+  make_level3("x.off");
+  const Result r = run_failing({"energy", file("x.off"), "--L0", "1e300", "--out", file("e.json")});
+  EXPECT_THAT(r.err, AllOf(HasSubstr("not finite"), HasSubstr("parameters")));
+}
+
+TEST_F(Cli, UnwritableOutFilePrintsNothing) {
+  make_level3("x.off");
+  const Result r =
+      run_failing(concat({"energy", file("x.off"), "--out", file("no/such/dir/e.json")}, kPerLink));
+  EXPECT_THAT(r.err, HasSubstr(file("no/such/dir/e.json")));
+}
+
+}  // namespace
