@@ -11,5 +11,6 @@ Action add_energy_command(CLI::App& app);
 Action add_moduli_command(CLI::App& app);
 Action add_mesh_command(CLI::App& app);
 Action add_demo_command(CLI::App& app);
+Action add_sphere_bending_command(CLI::App& app);
 
 }  // namespace erythro::studies

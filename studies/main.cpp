@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   add(erythro::studies::add_energy_command(app));
   add(erythro::studies::add_moduli_command(app));
   add(erythro::studies::add_mesh_command(app));
+  add(erythro::studies::add_sphere_bending_command(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

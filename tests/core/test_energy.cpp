@@ -203,46 +203,8 @@ TEST(EnergyBending, SphereEnergyIsScaleInvariant) {
   EXPECT_NEAR(ea / eb, 1.0, 1e-12);
 }
 
-// Small-angle prediction of Eq. 4 on a sphere of radius R: the normals of two plaquettes
-// inscribed in the sphere point at their circumcentres, so theta_h ~ l*_h / R with l*_h the
-// distance between the circumcentres of the unfolded pair, l* = (e/2)(cot a + cot b) (a, b the
-// angles opposite the link). Hence F ~ k/(2R^2) sum_h l*_h^2 = 8 pi kappa * S with the
-// tessellation's shape factor S = sum_h l*_h^2 / (2 R^2) / (4 pi / sqrt 3) (1 for equilateral
-// triangles, where l* = e/sqrt 3). Independent of the normals the energy uses.
-double predicted_sphere_bending(const mesh::Surface& s, double radius, double k) {
-  double sum = 0;
-  for (const auto& h : s.topology.hinges()) {
-    auto cot = [&](int apex) {
-      const Eigen::Vector3d u = s.x.col(h.a) - s.x.col(apex), v = s.x.col(h.b) - s.x.col(apex);
-      return u.dot(v) / u.cross(v).norm();
-    };
-    const double e = (s.x.col(h.a) - s.x.col(h.b)).norm();
-    const double lstar = 0.5 * e * (cot(h.c) + cot(h.d));
-    sum += lstar * lstar;
-  }
-  return k * sum / (2 * radius * radius);
-}
-
-TEST(EnergyBending, IcosphereBendingConvergesToShapeFactorTimesEightPiKappa) {
-  Parameters p;
-  p.theta0_deg = 0;
-  const double k = p.k_bend_kBT * core::units::kBT, eight_pi_kappa = 4 * M_PI * k / std::sqrt(3.0);
-  double prev_err = 1;
-  for (int level = 2; level <= 6; ++level) {
-    const mesh::Surface s = mesh::icosphere(level, 3270.0);
-    const double e = Energy(s.topology, only(p, Term::bending), s.x).evaluate(s.x)[Term::bending];
-    const double pred = predicted_sphere_bending(s, 3270.0, k);
-    const double err = std::abs(e / pred - 1);
-    EXPECT_LT(err, prev_err / 3) << "level " << level;  // second order in the link length
-    prev_err = err;
-    if (level == 6) {
-      EXPECT_LT(err, 1e-4);
-      // The icosphere's shape factor (~1.037): its triangles are not equilateral.
-      EXPECT_NEAR(pred / eight_pi_kappa, 1.037, 0.005);
-      EXPECT_NEAR(e / eight_pi_kappa, 1.037, 0.005);
-    }
-  }
-}
+// The convergence of icosphere bending energies to the tessellation's prediction is tested in
+// tests/studies/test_sphere_bending.cpp (it uses the studies' table).
 
 TEST(EnergyBending, Eq15EqualsEq4WhenAllPlaquettesAreEqual) {
   const mesh::Surface s = mesh::icosphere(0, 1000.0);  // the icosahedron: 20 equal triangles
