@@ -153,6 +153,7 @@ struct Context {
   const mesh::Hinge* hinges;
   const std::array<int, 3>* tri_links;
   double* tri;                               // per plaquette: N (3), 1/|N|
+  double* dplaq;                             // per plaquette: scaled dE_plaquette/dA
   double* hinge_bend;                        // Eq. 15: b_h per hinge
   const double *Cq_t, *lmax_i, *inv_lmax_i;  // per element, or null for the global values
   double Cq, q, scale_plaquette, lmax, inv_lmax, wlc_prefactor, k_bend, cos_t0, sin_t0;
@@ -182,7 +183,11 @@ TriangleSums triangle_geometry(const Context& k, int t0, int t1) {
     tri[4 * t] = N[0], tri[4 * t + 1] = N[1], tri[4 * t + 2] = N[2], tri[4 * t + 3] = inv;
     s.area += 0.5 * nn;
     s.volume += kernels::volume_element(x0, x1, x2);
-    if (on_plaq) s.plaquette += kernels::plaquette_energy(Cq_t ? Cq_t[t] : Cq, q, 0.5 * nn);
+    if (on_plaq) {
+      const double C = Cq_t ? Cq_t[t] : Cq;
+      s.plaquette += kernels::plaquette_energy(C, q, 0.5 * nn);
+      k.dplaq[t] = k.scale_plaquette * kernels::plaquette_dE_dA(C, q, 2.0 * inv);
+    }
   }
   return s;
 }
@@ -222,12 +227,8 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, double* __restrict g
   const bool on_wlc = k.on_wlc, on_bend = k.on_bend, eq15 = k.eq15;
   const bool tri_grad = g && tc.on, use_hinge = on_bend || tri_grad;
   const double vol6 = tc.c_vol / 6.0;
-  auto dF_dA = [&](int t) {
-    return tc.c_surf +
-           (k.on_plaq ? k.scale_plaquette * kernels::plaquette_dE_dA(k.Cq_t ? k.Cq_t[t] : k.Cq, k.q,
-                                                                     2.0 * tri[4 * t + 3])
-                      : 0.0);
-  };
+  const double* dplaq = k.on_plaq ? k.dplaq : nullptr;
+  auto dF_dA = [&](int t) { return dplaq ? tc.c_surf + dplaq[t] : tc.c_surf; };
   LinkSums s;
   for (int i = l0; i < l1; ++i) {
     const int a = links[i][0], b = links[i][1];
@@ -262,14 +263,16 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, double* __restrict g
       const double* ta = tri + 4 * h.alpha;
       const double* tb = tri + 4 * h.beta;
       const Vec3 Na(ta[0], ta[1], ta[2]), Nb(tb[0], tb[1], tb[2]);
-      Vec3 gc = Vec3::Zero(), gd = Vec3::Zero();
+      // The gradients at the apexes are s_c Na + t_c (Na x e) and s_d Nb + t_d (Nb x e): bending
+      // along the normals, area in the plane, volume along the normals again.
+      double s_c = 0, s_d = 0, t_c = 0, t_d = 0;
       if (on_bend) {
         const Vec3 uc = at(x, h.c) - xa, ud = at(x, h.d) - xa;
         const kernels::HingeAngle ang =
             kernels::hinge_angle(e, L, inv_L, uc, ud, Na, ta[3], Nb, tb[3]);
         double dE;
-        const double bend =
-            kernels::hinge_bending(k.k_bend, k.cos_t0, k.sin_t0, ang.cos_theta, ang.sin_theta, dE);
+        const double bend = kernels::hinge_bending(k.k_bend, k.cos_t0, k.sin_t0, ang.cos_theta,
+                                                   ang.sin_theta, dE);
         double weight = 1.0;
         if (eq15) {
           const double w = 0.25 / (ta[3] * tb[3]);  // A_alpha A_beta
@@ -281,15 +284,23 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, double* __restrict g
         }
         if (g) {
           const double sc = weight * dE;
-          ga += sc * ang.g_a;
-          gb += sc * ang.g_b;
-          gc = sc * ang.g_c;
-          gd = sc * ang.g_d;
+          s_c = sc * ang.coef_c;
+          s_d = sc * ang.coef_d;
+          // d/dxa = (p_c - 1) d/dxc + (p_d - 1) d/dxd, d/dxb = -p_c d/dxc - p_d d/dxd.
+          const Vec3 Gc = s_c * Na, Gd = s_d * Nb;
+          ga += (ang.proj_c - 1.0) * Gc + (ang.proj_d - 1.0) * Gd;
+          gb -= ang.proj_c * Gc + ang.proj_d * Gd;
         }
       }
+      Vec3 gc, gd;
       if (tri_grad) {
-        gc += (0.5 * dF_dA(h.alpha) * ta[3]) * Na.cross(e) + vol6 * Na;
-        gd += (-0.5 * dF_dA(h.beta) * tb[3]) * Nb.cross(e) + vol6 * Nb;
+        t_c = 0.5 * dF_dA(h.alpha) * ta[3];
+        t_d = -0.5 * dF_dA(h.beta) * tb[3];
+        gc = (s_c + vol6) * Na + t_c * Na.cross(e);
+        gd = (s_d + vol6) * Nb + t_d * Nb.cross(e);
+      } else {
+        gc = s_c * Na;
+        gd = s_d * Nb;
       }
       if (g) {
         add(g, h.c - wlo, gc);
@@ -346,6 +357,7 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
   // Plaquette geometry is needed by every term but the links and the loads.
   const bool need_tri = k.on_plaq || k.on_bend || on_surf || on_vol;
   if (need_tri) s_.tri.resize(4 * size_t(nt));
+  if (k.on_plaq) s_.dplaq.resize(nt);
   if (k.eq15) s_.hinge_bend.resize(nl);
   k.x = xm.data();
   k.tris = top.triangles().data();
@@ -353,6 +365,7 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
   k.hinges = top.hinges().data();
   k.tri_links = top.triangle_links().data();
   k.tri = s_.tri.data();
+  k.dplaq = s_.dplaq.data();
   k.hinge_bend = s_.hinge_bend.data();
   k.Cq_t = Cq_per_triangle_.empty() ? nullptr : Cq_per_triangle_.data();
   k.lmax_i = lmax_per_link_.empty() ? nullptr : lmax_per_link_.data();

@@ -89,13 +89,15 @@ inline double volume_element(const Vec3& x0, const Vec3& x1, const Vec3& x2) {
 // give theta without atan2 or a branch, and stay accurate near 0 and pi.
 struct HingeAngle {
   double cos_theta, sin_theta;
-  Vec3 g_a, g_b, g_c, g_d;  // d theta / d x
+  // d theta/dx in factored form (the Energy scales the scalars before touching vectors):
+  //   d/dxc = coef_c Na,  d/dxd = coef_d Nb,
+  //   d/dxa = (proj_c - 1) d/dxc + (proj_d - 1) d/dxd,  d/dxb = -proj_c d/dxc - proj_d d/dxd.
+  double coef_c, coef_d, proj_c, proj_d;
 };
 
 // The angle and its gradient from the link vector e = xb - xa (length el, inverse inv_el), the
-// apexes relative
-// to a (uc = xc - xa, ud = xd - xa) and the area normals with their inverse lengths (the Energy
-// caches them per plaquette).
+// apexes relative to a (uc = xc - xa, ud = xd - xa) and the area normals with their inverse
+// lengths (the Energy caches them per plaquette).
 inline HingeAngle hinge_angle(const Vec3& e, double el, double inv_el, const Vec3& uc,
                               const Vec3& ud, const Vec3& Na, double inv_na, const Vec3& Nb,
                               double inv_nb) {
@@ -105,14 +107,13 @@ inline HingeAngle hinge_angle(const Vec3& e, double el, double inv_el, const Vec
   h.sin_theta = Na.cross(Nb).dot(e) * (inv_ab * inv_el);
   // Moving c along n_alpha by delta turns alpha about the link by delta/h_c (h_c = |Na|/|e|
   // the height of c), flattening a convex hinge: d theta/d xc = -|e| Na/|Na|^2; likewise d.
-  h.g_c = (-el * inv_na * inv_na) * Na;
-  h.g_d = (-el * inv_nb * inv_nb) * Nb;
+  h.coef_c = -el * inv_na * inv_na;
+  h.coef_d = -el * inv_nb * inv_nb;
   // The link's ends share the rotation in proportion to the projections of c and d on the link
   // (Bridson et al. 2003); the four gradients sum to zero (translation invariance).
   const double inv_e2 = inv_el * inv_el;
-  const double ca = uc.dot(e) * inv_e2, da = ud.dot(e) * inv_e2;
-  h.g_a = (ca - 1.0) * h.g_c + (da - 1.0) * h.g_d;
-  h.g_b = -ca * h.g_c - da * h.g_d;
+  h.proj_c = uc.dot(e) * inv_e2;
+  h.proj_d = ud.dot(e) * inv_e2;
   return h;
 }
 
@@ -121,6 +122,15 @@ inline HingeAngle hinge_angle(const Vec3& xa, const Vec3& xb, const Vec3& xc, co
   const Vec3 e = xb - xa;
   const double el = e.norm();
   return hinge_angle(e, el, 1.0 / el, xc - xa, xd - xa, Na, 1.0 / Na.norm(), Nb, 1.0 / Nb.norm());
+}
+
+// The four vectors d theta/dx_{a,b,c,d} of a HingeAngle.
+struct HingeGradient {
+  Vec3 a, b, c, d;
+};
+inline HingeGradient hinge_gradient(const HingeAngle& h, const Vec3& Na, const Vec3& Nb) {
+  const Vec3 gc = h.coef_c * Na, gd = h.coef_d * Nb;
+  return {(h.proj_c - 1.0) * gc + (h.proj_d - 1.0) * gd, -h.proj_c * gc - h.proj_d * gd, gc, gd};
 }
 
 // Bending of one hinge, Eq. 4 with Eq. 5: k [1 - cos(theta - theta0)]

@@ -237,43 +237,59 @@ std::vector<double> degree_histogram(const std::vector<int>& degree) {
 }
 
 namespace {
-// Spreads the low 21 bits of v so that two zero bits follow each (3-D Morton interleaving).
-uint64_t spread_bits(uint64_t v) {
-  v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffULL;
-  v = (v | v << 16) & 0x1f0000ff0000ffULL;
-  v = (v | v << 8) & 0x100f00f00f00f00fULL;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
+
+// Vertices in breadth-first order from `start`, neighbours visited by increasing degree
+// (Cuthill-McKee). Returns the order; `last` receives the last vertex reached.
+std::vector<int> breadth_first_order(const std::vector<std::vector<int>>& adj, int start,
+                                     int& last) {
+  const int n = static_cast<int>(adj.size());
+  std::vector<int> order;
+  order.reserve(n);
+  std::vector<char> seen(n, 0);
+  order.push_back(start);
+  seen[start] = 1;
+  for (size_t head = 0; head < order.size(); ++head)
+    for (int w : adj[order[head]])
+      if (!seen[w]) {
+        seen[w] = 1;
+        order.push_back(w);
+      }
+  last = order.back();
+  return order;
 }
+
 }  // namespace
 
 Surface reorder_for_locality(const Surface& surface) {
-  const int n = static_cast<int>(surface.x.cols());
-  const Eigen::Vector3d lo = surface.x.rowwise().minCoeff(), hi = surface.x.rowwise().maxCoeff();
-  const Eigen::Vector3d scale = (hi - lo).cwiseMax(1e-300).cwiseInverse() * double((1 << 21) - 1);
-  std::vector<std::pair<uint64_t, int>> code(n);
-  for (int v = 0; v < n; ++v) {
-    const Eigen::Vector3d q = (surface.x.col(v) - lo).cwiseProduct(scale);
-    code[v] = {spread_bits(uint64_t(q[0])) | spread_bits(uint64_t(q[1])) << 1 |
-                   spread_bits(uint64_t(q[2])) << 2,
-               v};
+  // Cuthill-McKee from a pseudo-peripheral vertex: on a closed surface the breadth-first fronts
+  // are rings, so every link joins vertices at most about two rings apart in the numbering
+  // (bandwidth ~ 2 x the longest ring, a few hundred for the paper's network). Neighbours then
+  // sit close in memory, and the Energy's chunks of elements touch narrow vertex windows.
+  const Topology& top = surface.topology;
+  const int n = top.num_vertices();
+  std::vector<std::vector<int>> adj(n);
+  for (const auto& l : top.links()) {
+    adj[l[0]].push_back(l[1]);
+    adj[l[1]].push_back(l[0]);
   }
-  std::sort(code.begin(), code.end());
+  const auto& degree = top.degree();
+  for (auto& a : adj)
+    std::sort(a.begin(), a.end(), [&](int u, int w) {
+      return degree[u] != degree[w] ? degree[u] < degree[w] : u < w;
+    });
+  int far = 0, farther = 0;
+  breadth_first_order(adj, 0, far);
+  const std::vector<int> order = breadth_first_order(adj, far, farther);
+
   std::vector<int> new_index(n);
   Points x(3, n);
   for (int i = 0; i < n; ++i) {
-    new_index[code[i].second] = i;
-    x.col(i) = surface.x.col(code[i].second);
+    new_index[order[i]] = i;
+    x.col(i) = surface.x.col(order[i]);
   }
-  std::vector<Triangle> tris = surface.topology.triangles();
-  for (auto& f : tris) {
+  std::vector<Triangle> tris = top.triangles();
+  for (auto& f : tris)
     for (int& v : f) v = new_index[v];
-    // Rotate so the smallest index leads (orientation kept), then sort the faces.
-    std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
-  }
-  std::sort(tris.begin(), tris.end());
   Surface out;
   out.topology = Topology::from_triangles(n, std::move(tris), "reordered mesh");
   out.x = std::move(x);

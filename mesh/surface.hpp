@@ -88,9 +88,9 @@ double enclosed_volume(const Topology& topology, const Points& x);
 // Percent of vertices by degree: index d holds the share of degree-d vertices.
 std::vector<double> degree_histogram(const std::vector<int>& degree);
 
-// Renumbers vertices along a space-filling (Morton) curve of their positions and sorts the
-// triangles, so that elements touching nearby vertices sit nearby in memory (fewer cache misses
-// in the energy loops). Geometry and energy are unchanged; only the numbering moves.
+// Renumbers vertices in Cuthill-McKee (breadth-first) order, so that linked vertices sit close
+// in memory and in the numbering (few cache misses, narrow per-chunk gradient windows in the
+// Energy). Geometry and energy are unchanged; only the numbering moves.
 Surface reorder_for_locality(const Surface& surface);
 
 }  // namespace erythro::mesh

@@ -1,45 +1,55 @@
 #include "studies/cli_params.hpp"
 
+#include <cmath>
+
 #include "mesh/error.hpp"
 
 namespace erythro::studies {
 
 namespace {
-// flag, help; the unit is in the help text.
-const std::pair<const char*, const char*> kNumericFlags[] = {
-    {"--L0", "equilibrium link length L0 (nm) [75]; p keeps the preset's p/L0 unless --p is given"},
-    {"--lmax-ratio", "contour length ratio Lmax/L0 [3.17]"},
-    {"--p", "persistence length p (nm) [7.5 tweezers, 5.625 deflation]"},
-    {"--q", "exponent q of the plaquette term C_q/A^q (Eq. 7) [1]"},
-    {"--k-bend", "bending constant k_bend of Eq. 4 (kBT) [200 tweezers, 69 deflation]"},
-    {"--theta0", "spontaneous angle theta0 (degrees) [1 tweezers, 0 deflation]"},
-    {"--k-surface", "surface constraint prefactor k_surface (Eq. 3) [600]"},
-    {"--k-volume", "volume constraint prefactor k_volume (Eq. 2) [600]"},
-    {"--area", "desired total area A_desired (nm^2) [the mesh's own]"},
-    {"--volume", "desired volume Omega_desired (nm^3) [the mesh's own]"},
-    {"--scale-wlc", "scale of the WLC link term (0 = off) [1]"},
-    {"--scale-plaquette", "scale of the plaquette term (0 = off) [1]"},
-    {"--scale-bending", "scale of the bending term (0 = off) [1]"},
-    {"--scale-surface", "scale of the surface constraint (0 = off) [1]"},
-    {"--scale-volume", "scale of the volume constraint (0 = off) [1]"},
-    {"--scale-inplane", "scale of both in-plane terms, WLC and plaquette [1]"},
+// flag, help (with the unit), and whether the flag needs a closed network.
+struct NumericFlag {
+  const char* flag;
+  const char* help;
+  bool network_only;
+};
+const NumericFlag kNumericFlags[] = {
+    {"--L0", "equilibrium link length L0 (nm) [75]; p keeps the preset's p/L0 unless --p is given", false},
+    {"--lmax-ratio", "contour length ratio Lmax/L0 [3.17]", false},
+    {"--p", "persistence length p (nm) [7.5 tweezers, 5.625 deflation]", false},
+    {"--q", "exponent q of the plaquette term C_q/A^q (Eq. 7) [1]", false},
+    {"--k-bend", "bending constant k_bend of Eq. 4 (kBT) [200 tweezers, 69 deflation]", false},
+    {"--theta0", "spontaneous angle theta0 (degrees) [1 tweezers, 0 deflation]", false},
+    {"--k-surface", "surface constraint prefactor k_surface (Eq. 3) [600]", true},
+    {"--k-volume", "volume constraint prefactor k_volume (Eq. 2) [600]", true},
+    {"--area", "desired total area A_desired (nm^2) [the mesh's own]", true},
+    {"--volume", "desired volume Omega_desired (nm^3) [the mesh's own]", true},
+    {"--scale-wlc", "scale of the WLC link term (0 = off) [1]", false},
+    {"--scale-plaquette", "scale of the plaquette term (0 = off) [1]", false},
+    {"--scale-bending", "scale of the bending term (0 = off) [1]", false},
+    {"--scale-surface", "scale of the surface constraint (0 = off) [1]", true},
+    {"--scale-volume", "scale of the volume constraint (0 = off) [1]", true},
+    {"--scale-inplane", "scale of both in-plane terms, WLC and plaquette [1]", false},
 };
 }  // namespace
 
-void ParameterFlags::add_to(CLI::App& app) {
+void ParameterFlags::add_to(CLI::App& app, Scope scope) {
+  const bool network = scope == Scope::network;
   app.add_option("--preset", preset_,
                  "paper parameter set: tweezers (Fig. 6) or deflation (Fig. 5)")
       ->check(CLI::IsMember({"tweezers", "deflation"}))
       ->group("Model parameters");
-  for (const auto& [flag, help] : kNumericFlags)
-    options_[flag] = app.add_option(flag, values_[flag], help)->group("Model parameters");
+  for (const auto& f : kNumericFlags)
+    if (network || !f.network_only)
+      options_[f.flag] = app.add_option(f.flag, values_[f.flag], f.help)->group("Model parameters");
+  if (!network) return;
   options_["--bending"] = app.add_option("--bending", bending_, "bending energy: eq4 or eq15 [eq4]")
                               ->check(CLI::IsMember({"eq4", "eq15"}))
                               ->group("Model parameters");
   options_["--reference"] =
       app.add_option("--reference", reference_,
                      "in-plane reference: global (one L0) or per_link (each link's own length in "
-                     "the input mesh) [global]")
+                     "the reference geometry: the input mesh, or --reference-mesh) [global]")
           ->check(CLI::IsMember({"global", "per_link"}))
           ->group("Model parameters");
 }
@@ -47,7 +57,10 @@ void ParameterFlags::add_to(CLI::App& app) {
 core::Parameters ParameterFlags::resolve() const {
   core::Parameters p =
       preset_ == "deflation" ? core::Parameters::deflation() : core::Parameters::tweezers();
-  auto given = [&](const char* flag) { return options_.at(flag)->count() > 0; };
+  auto given = [&](const char* flag) {
+    const auto it = options_.find(flag);
+    return it != options_.end() && it->second->count() > 0;
+  };
   auto value = [&](const char* flag) { return values_.at(flag); };
   // p scales with L0 in the paper's sets (p = 0.1 L0 or 0.075 L0): a new L0 alone keeps p/L0.
   if (given("--L0")) {
@@ -76,6 +89,18 @@ core::Parameters ParameterFlags::resolve() const {
     p.reference = reference_ == "per_link" ? core::Reference::per_link : core::Reference::global;
   p.validate();
   return p;
+}
+
+CLI::Validator positive(const std::string& what) {
+  return CLI::Validator(
+      [what](std::string& text) -> std::string {
+        double v;
+        if (!CLI::detail::lexical_cast(text, v)) return "'" + text + "' is not a number";
+        if (!(std::isfinite(v) && v > 0))
+          return "value " + text + " is out of range: must be positive (" + what + ")";
+        return {};
+      },
+      "POSITIVE");
 }
 
 nlohmann::json to_json(const core::Parameters& p) {

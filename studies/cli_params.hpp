@@ -13,9 +13,14 @@ namespace erythro::studies {
 
 class ParameterFlags {
  public:
-  // Registers --preset, --L0, --lmax-ratio, --p, --q, --k-bend, --theta0, --k-surface,
-  // --k-volume, --area, --volume, --bending, --reference, --scale-<term> and --scale-inplane.
-  void add_to(CLI::App& app);
+  // Which flags a command takes: the moduli of the flat lattice depend only on the in-plane and
+  // bending parameters; commands that evaluate a closed network take all of them.
+  enum class Scope { lattice, network };
+  // Registers --preset, --L0, --lmax-ratio, --p, --q, --k-bend, --theta0, --scale-wlc,
+  // --scale-plaquette, --scale-bending and --scale-inplane; with Scope::network also
+  // --k-surface, --k-volume, --area, --volume, --scale-surface, --scale-volume, --bending and
+  // --reference.
+  void add_to(CLI::App& app, Scope scope = Scope::network);
   // The preset with every explicitly given flag applied; validated (throws erythro::Error).
   core::Parameters resolve() const;
 
@@ -26,5 +31,9 @@ class ParameterFlags {
 };
 
 nlohmann::json to_json(const core::Parameters& p);
+
+// A CLI11 check that a number is finite and > 0, with a readable message ("out of range: must
+// be positive (<what>)"); CLI11's own PositiveNumber prints the largest double.
+CLI::Validator positive(const std::string& what);
 
 }  // namespace erythro::studies

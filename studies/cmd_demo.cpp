@@ -32,15 +32,11 @@ double time_evaluation(const core::Energy& e, const mesh::Points& x, int repeats
   return seconds_since(t0) / repeats;
 }
 
-void write_network(const std::string& stem, const mesh::Surface& s, const mesh::Points& start,
-                   const mesh::Points& gradient) {
+// The network and, for ParaView, the force on each junction (-dF/dx).
+void write_network(const std::string& stem, const mesh::Surface& s, const mesh::Points& gradient) {
   mesh::write_ply(stem + ".ply", s);
-  const mesh::Points displacement = s.x - start;
   const mesh::Points force = -gradient;
-  mesh::write_vtp(
-      stem + ".vtp", s,
-      {{"displacement_nm", 3, {displacement.data(), displacement.data() + displacement.size()}},
-       {"force_pN", 3, {force.data(), force.data() + force.size()}}});
+  mesh::write_vtp(stem + ".vtp", s, {{"force_pN", 3, {force.data(), force.data() + force.size()}}});
 }
 
 }  // namespace
@@ -108,7 +104,7 @@ Action add_demo_command(CLI::App& app) {
     std::cout << "      area " << mesh::total_area(sphere.topology, sphere.x) * 1e-6
               << " um^2, volume " << mesh::enclosed_volume(sphere.topology, sphere.x) * 1e-9
               << " um^3 (Eq. 14 sphere: 134.4 um^2, 146.5 um^3)\n";
-    write_network(o->out + "/network", sphere, sphere.x, gradient);
+    write_network(o->out + "/network", sphere, gradient);
 
     std::cout << "[3/4] homogenized moduli (flat periodic patch, from the same kernels):\n";
     const core::Moduli m = core::homogenized_moduli(params);
@@ -118,7 +114,7 @@ Action add_demo_command(CLI::App& app) {
     const std::string json_path = o->out + "/demo.json";
     write_atomically(json_path, [&](std::ostream& os) { os << report.dump(2) << '\n'; });
     std::cout << "[4/4] wrote " << json_path << ", " << o->out << "/network.ply and " << o->out
-              << "/network.vtp (ParaView: degree, displacement, force)\n";
+              << "/network.vtp (ParaView: degree, force; with --bending eq15, the Eq. 15 force)\n";
     return 0;
   };
 }

@@ -3,6 +3,7 @@
 
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
+#include "studies/cli_params.hpp"
 #include "studies/commands.hpp"
 #include "studies/report.hpp"
 
@@ -33,8 +34,10 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--morph-t", o->morph_t,
                   "with --surface morph: position on the linear sphere-to-biconcave schedule [0.5]")
       ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--radius", o->radius,
-                  "with --surface sphere: radius in nm instead of the paper's 3270 nm");
+  CLI::Option* radius =
+      cmd->add_option("--radius", o->radius,
+                      "with --surface sphere: radius in nm instead of the paper's 3270 nm")
+          ->check(positive("nm"));
   cmd->add_flag("!--no-reorder", o->locality, "keep the generator's vertex numbering");
   cmd->add_option("--out", o->out, "output file: .off, .ply or .vtp")->required();
   return [o] {

@@ -20,7 +20,7 @@ Action add_moduli_command(CLI::App& app) {
       "Homogenized moduli (mu, K, E, nu, kappa) measured from the energy of a flat "
       "periodic patch, beside their closed forms");
   cmd->add_flag("--json", o->json, "print one JSON object instead of a table");
-  o->flags.add_to(*cmd);
+  o->flags.add_to(*cmd, ParameterFlags::Scope::lattice);
   return [o] {
     const core::Moduli m = core::homogenized_moduli(o->flags.resolve());
     if (o->json)

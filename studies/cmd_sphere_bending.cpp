@@ -1,8 +1,10 @@
 // erythro sphere-bending: convergence of the Eq. 4 bending energy of icospheres.
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "core/units.hpp"
+#include "mesh/error.hpp"
 #include "studies/cli_params.hpp"
 #include "studies/commands.hpp"
 #include "studies/sphere_bending.hpp"
@@ -13,8 +15,8 @@ Action add_sphere_bending_command(CLI::App& app) {
   struct Options {
     int min_level = 1, max_level = 7;
     double radius = 3270;
+    double k_bend = 200;
     bool json = false;
-    ParameterFlags flags;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -25,12 +27,16 @@ Action add_sphere_bending_command(CLI::App& app) {
       ->check(CLI::Range(0, 9));
   cmd->add_option("--max-level", o->max_level, "finest icosphere level [7]")
       ->check(CLI::Range(0, 9));
-  cmd->add_option("--radius", o->radius, "sphere radius in nm [3270]")
-      ->check(CLI::PositiveNumber);
+  cmd->add_option("--radius", o->radius, "sphere radius in nm [3270]")->check(positive("nm"));
   cmd->add_flag("--json", o->json, "print JSON instead of a markdown table");
-  o->flags.add_to(*cmd);
+  cmd->add_option("--k-bend", o->k_bend, "bending constant k_bend of Eq. 4 (kBT) [200]")
+      ->check(positive("kBT"));
   return [o] {
-    const core::Parameters p = o->flags.resolve();
+    if (o->min_level > o->max_level)
+      throw Error("--min-level " + std::to_string(o->min_level) + " exceeds --max-level " +
+                  std::to_string(o->max_level));
+    core::Parameters p;
+    p.k_bend_kBT = o->k_bend;
     const auto rows = sphere_bending_table(p, o->min_level, o->max_level, o->radius);
     const double k = p.k_bend_kBT * core::units::kBT;
     const double eight_pi_kappa = 4 * core::units::pi * k / std::sqrt(3.0);

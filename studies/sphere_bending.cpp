@@ -26,6 +26,7 @@ std::vector<SphereBendingRow> sphere_bending_table(const core::Parameters& param
                                                    int max_level, double radius) {
   core::Parameters p = params;
   p.theta0_deg = 0;
+  p.bending = core::BendingModel::eq4;
   p.scale_wlc = p.scale_plaquette = p.scale_surface = p.scale_volume = 0;
   p.scale_bending = 1;
   const double k = p.k_bend_kBT * core::units::kBT;

@@ -21,7 +21,8 @@ struct SphereBendingRow {
 // of the normals the energy uses.
 double predicted_sphere_bending(const mesh::Surface& s, double radius, double k_bend_pN_nm);
 
-// Levels min_level..max_level of the icosphere of the given radius (nm).
+// Levels min_level..max_level of the icosphere of the given radius (nm); only k_bend is taken
+// from p (Eq. 4, theta0 = 0, every other term off).
 std::vector<SphereBendingRow> sphere_bending_table(const core::Parameters& p, int min_level,
                                                    int max_level, double radius);
 

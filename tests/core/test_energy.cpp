@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "core/energy.hpp"
@@ -121,26 +122,27 @@ TEST(EnergyGradient, EveryTermAndTotalMatchFiniteDifferences) {
     const int n = c.surface.topology.num_vertices();
     const double h = 1e-4 * min_link_length(c.surface);
     const int count = n > 1000 ? 600 : 0;
-    for (Term t : {Term::wlc, Term::plaquette, Term::bending, Term::surface, Term::volume}) {
-      const Energy e(c.surface.topology, only(base, t), c.surface.x);
-      EXPECT_LT(gradient_error(e, x, h, count, 1), 1e-6) << c.name << ", term " << to_string(t);
-    }
+    // Prints the measured errors (docs/validation.md quotes them).
+    auto check = [&](const Energy& e, const char* what, uint64_t seed) {
+      const double err = gradient_error(e, x, h, count, seed);
+      std::printf("[ gradient ] %-14s %-22s max relative error %.2e\n", c.name, what, err);
+      EXPECT_LT(err, 1e-6) << c.name << ", " << what;
+    };
+    for (Term t : {Term::wlc, Term::plaquette, Term::bending, Term::surface, Term::volume})
+      check(Energy(c.surface.topology, only(base, t), c.surface.x), to_string(t), 1);
     Parameters eq15 = only(base, Term::bending);
     eq15.bending = core::BendingModel::eq15;
-    EXPECT_LT(gradient_error(Energy(c.surface.topology, eq15, c.surface.x), x, h, count, 2), 1e-6)
-        << c.name << ", Eq. 15 bending";
-    const Energy loads(c.surface.topology, only(base, Term::load), c.surface.x, some_loads(n));
-    EXPECT_LT(gradient_error(loads, x, h, count, 3), 1e-6) << c.name << ", dead loads";
+    check(Energy(c.surface.topology, eq15, c.surface.x), "bending eq15", 2);
+    check(Energy(c.surface.topology, only(base, Term::load), c.surface.x, some_loads(n)),
+          "dead loads", 3);
     // The total, with Eq. 15, q = 1.5, per-link reference and loads all at once.
     Parameters all = base;
     all.q = 1.5;
     all.bending = core::BendingModel::eq15;
     all.reference = core::Reference::per_link;
     all.area_desired_nm2 = 1.02 * mesh::total_area(c.surface.topology, c.surface.x);
-    const Energy total(c.surface.topology, all, c.surface.x, some_loads(n));
-    EXPECT_LT(gradient_error(total, x, h, count, 4), 1e-6) << c.name << ", total";
-    EXPECT_LT(gradient_error(Energy(c.surface.topology, base, c.surface.x), x, h, count, 5), 1e-6)
-        << c.name << ", total with the paper's defaults";
+    check(Energy(c.surface.topology, all, c.surface.x, some_loads(n)), "total, all options", 4);
+    check(Energy(c.surface.topology, base, c.surface.x), "total, paper set", 5);
   }
 }
 

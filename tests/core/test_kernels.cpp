@@ -115,8 +115,9 @@ TEST(Hinge, AngleGradientMatchesFiniteDifferences) {
     h.c += random_vec(rng, 0.1);
     h.d += random_vec(rng, 0.1);
     const auto ang = angle_of(h);
+    const auto g = k::hinge_gradient(ang, k::area_normal(h.a, h.b, h.c), k::area_normal(h.b, h.a, h.d));
     Vec3* pts[4] = {&h.a, &h.b, &h.c, &h.d};
-    const Vec3 grads[4] = {ang.g_a, ang.g_b, ang.g_c, ang.g_d};
+    const Vec3 grads[4] = {g.a, g.b, g.c, g.d};
     auto theta = [&] {
       const auto a = angle_of(h);
       return std::atan2(a.sin_theta, a.cos_theta);

@@ -447,7 +447,7 @@ TEST_F(Cli, DemoWritesReportAndNetwork) {
             1e-12);
   const std::string vtp = read_text(out + "/network.vtp");
   EXPECT_THAT(vtp, AllOf(HasSubstr("\"degree\""), HasSubstr("\"force_pN\""),
-                         HasSubstr("\"displacement_nm\"")));
+                         HasSubstr("\"area_nm2\"")));
 }
 
 TEST_F(Cli, DemoOutIsAFile) {
