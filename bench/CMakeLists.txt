@@ -1,3 +1,5 @@
 # Google Benchmark binaries (docs/performance.md gives the commands and the figures).
 add_executable(bench_energy bench_energy.cpp)
 target_link_libraries(bench_energy PRIVATE erythro_studies benchmark::benchmark)
+add_executable(energy_instructions energy_instructions.cpp)
+target_link_libraries(energy_instructions PRIVATE erythro_studies)

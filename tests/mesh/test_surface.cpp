@@ -8,6 +8,7 @@
 #include <numeric>
 #include <random>
 
+#include "mesh/generators.hpp"
 #include "mesh/surface.hpp"
 #include "meshes.hpp"
 
@@ -280,9 +281,32 @@ TEST(Geometry, ReorderForLocalityKeepsTheSurface) {
   EXPECT_EQ(total_area(r.topology, r.x), total_area(s.topology, s.x));
   EXPECT_EQ(enclosed_volume(r.topology, r.x), enclosed_volume(s.topology, s.x));
   EXPECT_EQ(position_triangles(r), position_triangles(s));
-  // Along the Morton curve of the unit cube the vertices come in (x, y, z) bit order.
-  EXPECT_EQ(r.x, cube().x);
   EXPECT_TRUE(std::is_sorted(r.topology.triangles().begin(), r.topology.triangles().end()));
+}
+
+// Largest index difference across a link: what the Energy's chunk windows grow with.
+int bandwidth(const Topology& t) {
+  int b = 0;
+  for (const auto& l : t.links()) b = std::max(b, l[1] - l[0]);
+  return b;
+}
+
+TEST(Geometry, ReorderForLocalityGivesANarrowBand) {
+  const Surface ico = icosphere(4, 1.0);  // 2562 vertices
+  std::vector<int> perm(ico.x.cols());
+  std::iota(perm.begin(), perm.end(), 0);
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(3));
+  Points x(3, ico.x.cols());
+  for (int v = 0; v < ico.x.cols(); ++v) x.col(perm[v]) = ico.x.col(v);
+  std::vector<Triangle> tris = ico.topology.triangles();
+  for (auto& t : tris)
+    for (int& v : t) v = perm[v];
+  const Surface scrambled = make_surface(x, tris);
+  const Surface r = reorder_for_locality(scrambled);
+  EXPECT_GT(bandwidth(scrambled.topology), 2000);
+  // Breadth-first rings: about twice the longest ring (~2 pi R / a ~ 160 vertices here).
+  EXPECT_LT(bandwidth(r.topology), 400);
+  EXPECT_NEAR(total_area(r.topology, r.x), total_area(ico.topology, ico.x), 1e-12);
 }
 
 }  // namespace
