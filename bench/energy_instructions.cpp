@@ -15,15 +15,17 @@ int main(int argc, char** argv) {
   using namespace erythro;
   const std::string which = argc > 1 ? argv[1] : "all";
   core::Parameters p;
-  if (which != "all") p.scale_wlc = p.scale_plaquette = p.scale_bending = p.scale_surface = p.scale_volume = 0;
+  if (which != "all")
+    p.scale_wlc = p.scale_plaquette = p.scale_bending = p.scale_surface = p.scale_volume = 0;
   if (which == "wlc") p.scale_wlc = 1;
   if (which == "plaquette") p.scale_plaquette = 1;
   if (which == "bending" || which == "eq15") p.scale_bending = 1;
   if (which == "eq15") p.bending = core::BendingModel::eq15;
   if (which == "volume") p.scale_volume = 1;
   const mesh::Surface s = studies::paper_network(1);
-  core::Energy e(s.topology, p, s.x,
-                 which == "all" ? core::tweezers_loads(s.x, 100.0) : std::vector<core::PointLoad>{});
+  core::Energy e(
+      s.topology, p, s.x,
+      which == "all" ? core::tweezers_loads(s.x, 100.0) : std::vector<core::PointLoad>{});
   e.set_threads(1);
   mesh::Points g;
   double sum = 0;

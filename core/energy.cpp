@@ -271,8 +271,8 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, double* __restrict g
         const kernels::HingeAngle ang =
             kernels::hinge_angle(e, L, inv_L, uc, ud, Na, ta[3], Nb, tb[3]);
         double dE;
-        const double bend = kernels::hinge_bending(k.k_bend, k.cos_t0, k.sin_t0, ang.cos_theta,
-                                                   ang.sin_theta, dE);
+        const double bend =
+            kernels::hinge_bending(k.k_bend, k.cos_t0, k.sin_t0, ang.cos_theta, ang.sin_theta, dE);
         double weight = 1.0;
         if (eq15) {
           const double w = 0.25 / (ta[3] * tb[3]);  // A_alpha A_beta

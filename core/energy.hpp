@@ -89,7 +89,7 @@ class Energy {
   // Scratch, reused across evaluations.
   struct Scratch {
     std::vector<double> tri;                        // per plaquette: area normal N (3), 1/|N|
-    std::vector<double> dplaq;  // per plaquette: scaled dE_plaquette/dA
+    std::vector<double> dplaq;                      // per plaquette: scaled dE_plaquette/dA
     std::vector<double> hinge_bend;                 // Eq. 15: unweighted hinge energy b_h
     std::array<std::vector<double>, kChunks> grad;  // per-chunk gradient windows
   };

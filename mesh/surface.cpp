@@ -274,9 +274,8 @@ Surface reorder_for_locality(const Surface& surface) {
   }
   const auto& degree = top.degree();
   for (auto& a : adj)
-    std::sort(a.begin(), a.end(), [&](int u, int w) {
-      return degree[u] != degree[w] ? degree[u] < degree[w] : u < w;
-    });
+    std::sort(a.begin(), a.end(),
+              [&](int u, int w) { return degree[u] != degree[w] ? degree[u] < degree[w] : u < w; });
   int far = 0, farther = 0;
   breadth_first_order(adj, 0, far);
   const std::vector<int> order = breadth_first_order(adj, far, farther);

@@ -14,7 +14,8 @@ struct NumericFlag {
   bool network_only;
 };
 const NumericFlag kNumericFlags[] = {
-    {"--L0", "equilibrium link length L0 (nm) [75]; p keeps the preset's p/L0 unless --p is given", false},
+    {"--L0", "equilibrium link length L0 (nm) [75]; p keeps the preset's p/L0 unless --p is given",
+     false},
     {"--lmax-ratio", "contour length ratio Lmax/L0 [3.17]", false},
     {"--p", "persistence length p (nm) [7.5 tweezers, 5.625 deflation]", false},
     {"--q", "exponent q of the plaquette term C_q/A^q (Eq. 7) [1]", false},

@@ -27,7 +27,9 @@ Action add_energy_command(CLI::App& app) {
   cmd->add_option("--tweezers-force", o->tweezers_force,
                   "total optical-tweezers force F (pN) on the 5% of vertices at largest and "
                   "smallest x [0]");
-  cmd->add_option("--threads", o->threads, "threads for the energy loops (networks above 2000 vertices) [OpenMP's maximum, at most 4]")
+  cmd->add_option("--threads", o->threads,
+                  "threads for the energy loops (networks above 2000 vertices) [OpenMP's maximum, "
+                  "at most 4]")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", o->out, "also write the JSON to this file (atomically)");
   o->flags.add_to(*cmd);

@@ -54,11 +54,13 @@ Action add_sphere_bending_command(CLI::App& app) {
     }
     std::printf("8 pi kappa = 4 pi k_bend / sqrt(3) = %.6g pN nm (k_bend = %g kBT)\n\n",
                 eight_pi_kappa, p.k_bend_kBT);
-    std::printf("| level | vertices | F_bend (pN nm) | F / 8 pi kappa | shape factor S | F / (S 8 pi kappa) - 1 |\n");
+    std::printf(
+        "| level | vertices | F_bend (pN nm) | F / 8 pi kappa | shape factor S | F / (S 8 pi "
+        "kappa) - 1 |\n");
     std::printf("|---|---|---|---|---|---|\n");
     for (const auto& r : rows)
-      std::printf("| %d | %d | %.6g | %.6f | %.6f | %.3e |\n", r.level, r.vertices,
-                  r.energy_pN_nm, r.energy_pN_nm / eight_pi_kappa, r.shape_factor,
+      std::printf("| %d | %d | %.6g | %.6f | %.6f | %.3e |\n", r.level, r.vertices, r.energy_pN_nm,
+                  r.energy_pN_nm / eight_pi_kappa, r.shape_factor,
                   r.energy_pN_nm / r.predicted_pN_nm - 1.0);
     return 0;
   };

@@ -115,7 +115,8 @@ TEST(Hinge, AngleGradientMatchesFiniteDifferences) {
     h.c += random_vec(rng, 0.1);
     h.d += random_vec(rng, 0.1);
     const auto ang = angle_of(h);
-    const auto g = k::hinge_gradient(ang, k::area_normal(h.a, h.b, h.c), k::area_normal(h.b, h.a, h.d));
+    const auto g =
+        k::hinge_gradient(ang, k::area_normal(h.a, h.b, h.c), k::area_normal(h.b, h.a, h.d));
     Vec3* pts[4] = {&h.a, &h.b, &h.c, &h.d};
     const Vec3 grads[4] = {g.a, g.b, g.c, g.d};
     auto theta = [&] {

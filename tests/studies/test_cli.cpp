@@ -446,8 +446,8 @@ TEST_F(Cli, DemoWritesReportAndNetwork) {
   EXPECT_LT(rel_diff(erythro::mesh::total_area(s.topology, s.x), d.at("energy_eq4").at("area_nm2")),
             1e-12);
   const std::string vtp = read_text(out + "/network.vtp");
-  EXPECT_THAT(vtp, AllOf(HasSubstr("\"degree\""), HasSubstr("\"force_pN\""),
-                         HasSubstr("\"area_nm2\"")));
+  EXPECT_THAT(vtp,
+              AllOf(HasSubstr("\"degree\""), HasSubstr("\"force_pN\""), HasSubstr("\"area_nm2\"")));
 }
 
 TEST_F(Cli, DemoOutIsAFile) {
