@@ -1,7 +1,7 @@
 // Ten energy+gradient evaluations of the paper's 28,673-vertex network with one set of terms,
 // for counting instructions, which unlike wall time are repeatable on a noisy machine:
-//   valgrind --tool=callgrind --toggle-collect='*Energy::evaluate(*) const' \
-//     build/bench/energy_instructions all|wlc|plaquette|bending|eq15|volume
+//   valgrind --tool=callgrind --toggle-collect='*Energy::evaluate(*) const'
+//       build/bench/energy_instructions all|wlc|plaquette|bending|eq15|volume
 // (callgrind's "Collected" / 10 = instructions per evaluation; docs/performance.md). The
 // pattern must not also match the OpenMP clone "... const [clone ._omp_fn.0]": a second match
 // toggles collection off again.

@@ -40,13 +40,10 @@ Action add_mesh_command(CLI::App& app) {
           ->check(positive("nm"));
   cmd->add_flag("!--no-reorder", o->locality, "keep the generator's vertex numbering");
   cmd->add_option("--out", o->out, "output file: .off, .ply or .vtp")->required();
-  return [o] {
+  return [o, radius] {
     using mesh::Eq14Surface;
-    if (o->radius != 0 && o->surface != "sphere")
+    if (radius->count() > 0 && o->surface != "sphere")
       throw Error("--radius applies only to --surface sphere");
-    if (o->radius < 0)
-      throw Error("parameter --radius = " + std::to_string(o->radius) +
-                  " is out of range: must be positive (nm)");
     mesh::Surface s =
         mesh::icosphere(o->level, o->radius > 0 ? o->radius : Eq14Surface::sphere().R);
     if (o->remove > 0) s = mesh::decimate(s, o->remove, o->seed);

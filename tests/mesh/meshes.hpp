@@ -1,12 +1,28 @@
 #pragma once
 // Small closed meshes for the mesh tests, built by hand so that these tests depend on nothing
 // but mesh/surface (the generators are tested on their own). All are outward-oriented.
+#include <gtest/gtest.h>
+
 #include <array>
+#include <string>
 #include <vector>
 
+#include "mesh/error.hpp"
 #include "mesh/io.hpp"
 
 namespace erythro::mesh::testing {
+
+// The message of the erythro::Error that `f` throws (a test failure if it throws none).
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an erythro::Error";
+  return "";
+}
 
 // Vertices 0 = origin, 1..3 = unit axis points: volume 1/6, area 3/2 + sqrt(3)/2.
 inline FaceList tetrahedron() {

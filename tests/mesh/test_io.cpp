@@ -26,16 +26,7 @@ using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an erythro::Error";
-  return "";
-}
+using testing::error_of;
 
 // Each test gets its own empty directory, removed afterwards.
 class MeshIo : public ::testing::Test {

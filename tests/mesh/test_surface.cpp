@@ -20,17 +20,7 @@ using ::testing::HasSubstr;
 using testing::octahedron;
 using testing::tetrahedron;
 
-// The message of the erythro::Error that `f` throws (a test failure if it throws none).
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an erythro::Error";
-  return "";
-}
+using testing::error_of;
 
 std::string topology_error(int num_vertices, std::vector<Triangle> triangles) {
   return error_of([&] { Topology::from_triangles(num_vertices, std::move(triangles), "t.off"); });
