@@ -525,10 +525,13 @@ std::string describe_infeasibility(const Energy& energy, const mesh::Points& x) 
     if (!(kernels::area_normal(x.col(f[0]), x.col(f[1]), x.col(f[2])).norm() > 0))
       return "plaquette " + std::to_string(t) + " has zero area";
   }
-  if (energy.active(Term::wlc)) {
-    for (int i = 0; i < top.num_links(); ++i) {
-      const auto& l = top.links()[i];
-      const double L = (x.col(l[0]) - x.col(l[1])).norm();
+  for (int i = 0; i < top.num_links(); ++i) {
+    const auto& l = top.links()[i];
+    const double L = (x.col(l[0]) - x.col(l[1])).norm();
+    if (!(L > 0))
+      return "link " + std::to_string(i) + " (" + std::to_string(l[0]) + "-" +
+             std::to_string(l[1]) + ") has zero length (coincident junctions)";
+    if (energy.active(Term::wlc)) {
       const double lmax = energy.link_lmax(i);
       if (!(L < lmax))
         return "link " + std::to_string(i) + " (" + std::to_string(l[0]) + "-" +

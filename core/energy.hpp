@@ -44,8 +44,9 @@ class Energy {
  public:
   // `reference` supplies the desired area and volume when the parameters leave them unset and,
   // with Reference::per_link, every link's stress-free length L0_i (Lmax_i = lmax_ratio L0_i)
-  // and every plaquette's C_q (the stress-free condition applied to that plaquette). Throws
-  // erythro::Error for invalid parameters or loads.
+  // and every plaquette's C_q (the stress-free condition applied to that plaquette). The
+  // topology is referenced, not copied: it must outlive the Energy. Throws erythro::Error for
+  // invalid parameters or loads.
   Energy(const mesh::Topology& topology, const Parameters& params, const mesh::Points& reference,
          std::vector<PointLoad> loads = {});
 

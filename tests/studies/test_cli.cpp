@@ -570,3 +570,29 @@ TEST_F(Cli, UnwritableOutFilePrintsNothing) {
 }
 
 }  // namespace
+
+TEST_F(Cli, SphereBendingJsonConvergesToTheShapeFactor) {
+  const json j = run_json({"sphere-bending", "--min-level", "2", "--max-level", "5", "--json"});
+  ASSERT_EQ(j.size(), 4u);
+  double prev = 1;
+  for (const auto& row : j) {
+    const double err = std::abs(
+        row.at("energy_pN_nm").get<double>() / row.at("predicted_pN_nm").get<double>() - 1);
+    EXPECT_LT(err, prev / 3.5);  // second order in the link length
+    prev = err;
+    // 8 pi kappa = 4 pi k_bend / sqrt(3) with k_bend = 200 kBT.
+    EXPECT_NEAR(row.at("eight_pi_kappa_pN_nm").get<double>(),
+                4 * M_PI * 200 * 4.141947 / std::sqrt(3.0), 1e-3);
+  }
+}
+
+TEST_F(Cli, SphereBendingRejectsAnEmptyRangeAndNonPositiveKBend) {
+  EXPECT_THAT(run_failing({"sphere-bending", "--min-level", "5", "--max-level", "3"}).err,
+              HasSubstr("exceeds --max-level"));
+  EXPECT_THAT(run_failing({"sphere-bending", "--k-bend", "0"}).err, HasSubstr("must be positive"));
+}
+
+TEST_F(Cli, ModuliRejectsFlagsThatDoNotEnterTheModuli) {
+  EXPECT_THAT(run_failing({"moduli", "--area", "5"}).err, HasSubstr("--area"));
+  EXPECT_THAT(run_failing({"moduli", "--bending", "eq15"}).err, HasSubstr("--bending"));
+}
