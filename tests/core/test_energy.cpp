@@ -350,3 +350,28 @@ TEST(EnergyErrors, BadInputIsRejectedWithItsName) {
   p.lmax_ratio = 1.0;
   EXPECT_THROW(Energy(s.topology, p, s.x), Error);
 }
+
+TEST(EnergyReference, EquilateralClosedNetworkAtL0IsForceFree) {
+  // The icosahedron with links of length L0 is an equilateral closed network: with the
+  // stress-free C_q (docs/model.md) its in-plane forces vanish. Every vertex is alike, so the
+  // force is radial, and the dilation condition that fixes C_q makes it zero.
+  Parameters p = only(Parameters{}, Term::wlc);
+  p.scale_plaquette = 1;
+  const double circumradius = p.L0_nm * std::sin(2 * M_PI / 5);  // edge = L0
+  const mesh::Surface s = mesh::icosphere(0, circumradius);
+  const auto& l = s.topology.links()[0];
+  ASSERT_NEAR((s.x.col(l[0]) - s.x.col(l[1])).norm(), p.L0_nm, 1e-9);
+  const Energy e(s.topology, p, s.x);
+  mesh::Points g;
+  e.evaluate(s.x, &g);
+  // Relative to the tension of one link at L0 (~0.33 pN).
+  const double tension =
+      core::kernels::Wlc{core::units::kBT / p.p_nm, p.lmax_nm()}.tension(p.L0_nm);
+  EXPECT_LT(g.cwiseAbs().maxCoeff(), 1e-10 * tension);
+  // A network 5% larger (or the links alone) is not.
+  mesh::Points g2;
+  e.evaluate(1.05 * s.x, &g2);
+  EXPECT_GT(g2.cwiseAbs().maxCoeff(), 1e-2 * tension);
+  Energy(s.topology, only(Parameters{}, Term::wlc), s.x).evaluate(s.x, &g2);
+  EXPECT_GT(g2.cwiseAbs().maxCoeff(), 0.5 * tension);
+}
