@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <numeric>
 #include <sstream>
-#include <unordered_map>
 
 namespace erythro::mesh {
 namespace {
@@ -130,14 +129,9 @@ Topology Topology::from_triangles(int num_vertices, std::vector<Triangle> triang
       throw Error(where + "vertex " + std::to_string(v) + " is not used by any triangle");
 
   // Vertex manifoldness: the triangles around each vertex must form a single fan. Walk the fan
-  // from one incident triangle and compare its length with the number of incident triangles.
+  // from one incident triangle, across the links at v, and compare its length with the number
+  // of incident triangles.
   {
-    std::unordered_map<uint64_t, int> tri_of_half_edge;
-    tri_of_half_edge.reserve(3 * static_cast<size_t>(nt));
-    auto key = [](int a, int b) { return (uint64_t(uint32_t(a)) << 32) | uint32_t(b); };
-    for (int t = 0; t < nt; ++t)
-      for (int k = 0; k < 3; ++k)
-        tri_of_half_edge[key(triangles[t][k], triangles[t][(k + 1) % 3])] = t;
     std::vector<int> incident(num_vertices, 0), first(num_vertices, -1);
     for (int t = 0; t < nt; ++t)
       for (int v : triangles[t]) {
@@ -149,8 +143,10 @@ Topology Topology::from_triangles(int num_vertices, std::vector<Triangle> triang
       do {
         const auto& f = triangles[t];
         const int k = (f[0] == v) ? 0 : (f[1] == v) ? 1 : 2;
-        const int prev = f[(k + 2) % 3];  // edge prev -> v; its twin v -> prev is in the next fan
-        t = tri_of_half_edge.at(key(v, prev));
+        // The link from f[k+2] to v is opposite corner k+1; the next triangle of the fan is
+        // the other triangle of its hinge.
+        const Hinge& h = top.hinges_[top.triangle_links_[t][(k + 1) % 3]];
+        t = h.alpha == t ? h.beta : h.alpha;
         ++steps;
       } while (t != first[v] && steps <= incident[v]);
       if (steps != incident[v])
