@@ -134,20 +134,18 @@ void Energy::build_chunks() {
 
 namespace {
 
-inline Vec3 at(const double* x, int v) {
-  return Vec3(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+inline const Vec3& at(const Vec3* x, int v) {
+  return x[v];
 }
-inline void add(double* g, int v, const Vec3& d) {
-  g[3 * v] += d[0];
-  g[3 * v + 1] += d[1];
-  g[3 * v + 2] += d[2];
+inline void add(Vec3* g, int v, const Vec3& d) {
+  g[v] += d;
 }
 
 // What one evaluation's element loops need, as plain pointers and constants. The loops live in
 // the functions below, not in the OpenMP region itself: there the compiler would have to
 // reload every shared pointer after each store.
 struct Context {
-  const double* x;
+  const Vec3* x;  // positions, one 256-bit record per junction
   const mesh::Triangle* tris;
   const mesh::Link* links;
   const mesh::Hinge* hinges;
@@ -167,7 +165,7 @@ struct TriangleSums {
 
 // Pass 1: plaquette geometry, area, volume and the plaquette energy of Eq. 7.
 TriangleSums triangle_geometry(const Context& k, int t0, int t1) {
-  const double* __restrict x = k.x;
+  const Vec3* __restrict x = k.x;
   double* __restrict tri = k.tri;
   const mesh::Triangle* tris = k.tris;
   const double* Cq_t = k.Cq_t;
@@ -218,9 +216,9 @@ struct TriangleCoefficients {
 // exactly one of its links, so the loop also scatters the area and volume gradients of the
 // two plaquettes of each link to the two apexes c and d:
 //   dA_alpha/dx_c = n_alpha x e / 2,  dA_beta/dx_d = -n_beta x e / 2,  dOmega/dx = N/6.
-LinkSums links_and_hinges(const Context& k, int l0, int l1, double* __restrict g, int wlo,
+LinkSums links_and_hinges(const Context& k, int l0, int l1, Vec3* __restrict g, int wlo,
                           double scale15, const TriangleCoefficients& tc) {
-  const double* __restrict x = k.x;
+  const Vec3* __restrict x = k.x;
   const double* __restrict tri = k.tri;
   const mesh::Link* links = k.links;
   const mesh::Hinge* hinges = k.hinges;
@@ -260,22 +258,22 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, double* __restrict g
     }
     if (use_hinge) {
       const mesh::Hinge& h = hinges[i];
-      const double* ta = tri + 4 * h.alpha;
-      const double* tb = tri + 4 * h.beta;
-      const Vec3 Na(ta[0], ta[1], ta[2]), Nb(tb[0], tb[1], tb[2]);
+      double inv_a, inv_b;  // 1/|N| of alpha and beta
+      const Vec3 Na = Vec3::load(tri + 4 * h.alpha, inv_a),
+                 Nb = Vec3::load(tri + 4 * h.beta, inv_b);
       // The gradients at the apexes are s_c Na + t_c (Na x e) and s_d Nb + t_d (Nb x e): bending
       // along the normals, area in the plane, volume along the normals again.
       double s_c = 0, s_d = 0, t_c = 0, t_d = 0;
       if (on_bend) {
         const Vec3 uc = at(x, h.c) - xa, ud = at(x, h.d) - xa;
         const kernels::HingeAngle ang =
-            kernels::hinge_angle(e, L, inv_L, uc, ud, Na, ta[3], Nb, tb[3]);
+            kernels::hinge_angle(e, L, inv_L, uc, ud, Na, inv_a, Nb, inv_b);
         double dE;
         const double bend =
             kernels::hinge_bending(k.k_bend, k.cos_t0, k.sin_t0, ang.cos_theta, ang.sin_theta, dE);
         double weight = 1.0;
         if (eq15) {
-          const double w = 0.25 / (ta[3] * tb[3]);  // A_alpha A_beta
+          const double w = 0.25 / (inv_a * inv_b);  // A_alpha A_beta
           k.hinge_bend[i] = bend;
           s.b15 += bend * w;
           weight = scale15 * w;
@@ -294,8 +292,8 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, double* __restrict g
       }
       Vec3 gc, gd;
       if (tri_grad) {
-        t_c = 0.5 * dF_dA(h.alpha) * ta[3];
-        t_d = -0.5 * dF_dA(h.beta) * tb[3];
+        t_c = 0.5 * dF_dA(h.alpha) * inv_a;
+        t_d = -0.5 * dF_dA(h.beta) * inv_b;
         gc = (s_c + vol6) * Na + t_c * Na.cross(e);
         gd = (s_d + vol6) * Nb + t_d * Nb.cross(e);
       } else {
@@ -317,9 +315,9 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, double* __restrict g
 
 // Pass 3, Eq. 15 only: the dependence of its weights w_h = A_alpha A_beta and their mean on
 // the areas, (H/W) sum_h (b_h - B/W) grad w_h, gathered per plaquette over its three hinges.
-void eq15_weight_gradient(const Context& k, int t0, int t1, double* __restrict g, int wlo,
+void eq15_weight_gradient(const Context& k, int t0, int t1, Vec3* __restrict g, int wlo,
                           double mean15, double scale15) {
-  const double* __restrict x = k.x;
+  const Vec3* __restrict x = k.x;
   const double* __restrict tri = k.tri;
   const mesh::Triangle* tris = k.tris;
   for (int t = t0; t < t1; ++t) {
@@ -356,15 +354,20 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
   const bool on_surf = active(Term::surface), on_vol = active(Term::volume);
   // Plaquette geometry is needed by every term but the links and the loads.
   const bool need_tri = k.on_plaq || k.on_bend || on_surf || on_vol;
-  if (need_tri) s_.tri.resize(4 * size_t(nt));
+  if (need_tri) s_.tri.resize(nt);
   if (k.on_plaq) s_.dplaq.resize(nt);
   if (k.eq15) s_.hinge_bend.resize(nl);
-  k.x = xm.data();
+  // Positions padded to (x, y, z, 0): a junction is one aligned load, a gradient one add.
+  s_.x.resize(nv);
+  double* xp = reinterpret_cast<double*>(s_.x.data());
+  for (int v = 0; v < nv; ++v)
+    for (int c = 0; c < 4; ++c) xp[4 * v + c] = c < 3 ? xm(c, v) : 0.0;
+  k.x = s_.x.data();
   k.tris = top.triangles().data();
   k.links = top.links().data();
   k.hinges = top.hinges().data();
   k.tri_links = top.triangle_links().data();
-  k.tri = s_.tri.data();
+  k.tri = reinterpret_cast<double*>(s_.tri.data());  // 32-byte aligned records of 4
   k.dplaq = s_.dplaq.data();
   k.hinge_bend = s_.hinge_bend.data();
   k.Cq_t = Cq_per_triangle_.empty() ? nullptr : Cq_per_triangle_.data();
@@ -382,7 +385,7 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
   if (want_grad) {
     gradient->resize(3, nv);
     for (int c = 0; c < kChunks; ++c)
-      s_.grad[c].resize(3 * size_t(chunks_[c].whi - chunks_[c].wlo + 1));
+      s_.grad[c].resize(size_t(chunks_[c].whi - chunks_[c].wlo + 1));
   }
 
   // Per-chunk partial sums, added in chunk order afterwards (deterministic).
@@ -428,8 +431,8 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
     if (feasible && (k.on_wlc || k.on_bend || want_grad)) {  // links, hinges, plaquette gradients
 #pragma omp for schedule(static)
       for (int c = 0; c < kChunks; ++c) {
-        double* g = want_grad ? s_.grad[c].data() : nullptr;
-        if (g) std::fill(s_.grad[c].begin(), s_.grad[c].end(), 0.0);
+        Vec3* g = want_grad ? s_.grad[c].data() : nullptr;
+        if (g) std::fill(s_.grad[c].begin(), s_.grad[c].end(), Vec3::Zero());
         lsum[c] = links_and_hinges(k, chunks_[c].l0, chunks_[c].l1, g, chunks_[c].wlo, scale15, tc);
       }
 #pragma omp single
@@ -452,13 +455,12 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
       double* out = gradient->data();
 #pragma omp for schedule(static)
       for (int v = 0; v < nv; ++v) {
-        double s0 = 0, s1 = 0, s2 = 0;
+        Vec3 sum = Vec3::Zero();
         for (int c = 0; c < kChunks; ++c) {
           const Chunk& ch = chunks_[c];
-          if (v < ch.wlo || v > ch.whi) continue;
-          const double* b = s_.grad[c].data() + 3 * ptrdiff_t(v - ch.wlo);
-          s0 += b[0], s1 += b[1], s2 += b[2];
+          if (v >= ch.wlo && v <= ch.whi) sum += s_.grad[c][v - ch.wlo];
         }
+        const double s0 = sum[0], s1 = sum[1], s2 = sum[2];
         out[3 * v] = s0, out[3 * v + 1] = s1, out[3 * v + 2] = s2;
       }
     }

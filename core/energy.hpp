@@ -89,10 +89,11 @@ class Energy {
 
   // Scratch, reused across evaluations.
   struct Scratch {
-    std::vector<double> tri;                        // per plaquette: area normal N (3), 1/|N|
-    std::vector<double> dplaq;                      // per plaquette: scaled dE_plaquette/dA
-    std::vector<double> hinge_bend;                 // Eq. 15: unweighted hinge energy b_h
-    std::array<std::vector<double>, kChunks> grad;  // per-chunk gradient windows
+    std::vector<Vec3> tri;           // per plaquette: area normal N (lanes 0-2) and 1/|N| (lane 3)
+    std::vector<double> dplaq;       // per plaquette: scaled dE_plaquette/dA
+    std::vector<double> hinge_bend;  // Eq. 15: unweighted hinge energy b_h
+    std::vector<Vec3> x;             // positions, padded
+    std::array<std::vector<Vec3>, kChunks> grad;  // per-chunk gradient windows
   };
   mutable Scratch s_;
 };

@@ -1,62 +1,76 @@
 #pragma once
-// A plain 3-vector for the element kernels. GCC 12 compiles Eigen::Vector3d arithmetic in the
-// energy loops into partial SIMD packets assembled through the stack, which stalls on
-// store-to-load forwarding: the triangle pass ran 5x slower than the same code on three
-// doubles (docs/performance.md). Method names follow Eigen's, and Eigen vectors convert.
+// A 3-vector for the element kernels, held in one 256-bit register (x, y, z, 0) so that most of
+// its arithmetic is one AVX instruction. (Eigen::Vector3d in these loops compiles, with GCC 12,
+// into partial SIMD packets assembled through the stack that stall on store-to-load
+// forwarding: the plaquette pass ran 5x slower; docs/performance.md.) Method names follow
+// Eigen's, and Eigen vectors convert. The fourth lane is always zero.
 #include <Eigen/Core>
 #include <cmath>
 
 namespace erythro::core {
 
-struct Vec3 {
-  double v[3];
-  Vec3() = default;
-  constexpr Vec3(double x, double y, double z) : v{x, y, z} {}
-  template <class Derived>
-  Vec3(const Eigen::MatrixBase<Derived>& e) : v{e[0], e[1], e[2]} {}  // NOLINT: implicit
-  operator Eigen::Vector3d() const { return {v[0], v[1], v[2]}; }
+struct alignas(32) Vec3 {
+  typedef double v4 __attribute__((vector_size(32)));
+  typedef long long i4 __attribute__((vector_size(32)));
+  v4 v;
 
-  static constexpr Vec3 Zero() { return {0, 0, 0}; }
-  double& operator[](int i) { return v[i]; }
+  Vec3() = default;
+  constexpr Vec3(double x, double y, double z) : v{x, y, z, 0.0} {}
+  explicit constexpr Vec3(v4 w) : v(w) {}
+  template <class Derived>
+  Vec3(const Eigen::MatrixBase<Derived>& e) : v{e[0], e[1], e[2], 0.0} {}  // NOLINT: implicit
+  operator Eigen::Vector3d() const { return {v[0], v[1], v[2]}; }
+  // The first three of 4 doubles at p (32-byte aligned): one load and one blend; `fourth`
+  // receives p[3].
+  static Vec3 load(const double* p, double& fourth) {
+    const v4 r = *reinterpret_cast<const v4*>(p);
+    fourth = r[3];
+    const i4 xyz_zero = {0, 1, 2, 4};
+    return Vec3(__builtin_shuffle(r, v4{0, 0, 0, 0}, xyz_zero));
+  }
+
+  static constexpr Vec3 Zero() { return Vec3(v4{0, 0, 0, 0}); }
   double operator[](int i) const { return v[i]; }
-  double dot(const Vec3& b) const { return v[0] * b.v[0] + v[1] * b.v[1] + v[2] * b.v[2]; }
+  double& operator[](int i) { return reinterpret_cast<double*>(&v)[i]; }
+  double dot(const Vec3& b) const {
+    const v4 p = v * b.v;
+    return p[0] + p[1] + p[2];
+  }
   Vec3 cross(const Vec3& b) const {
-    return {v[1] * b.v[2] - v[2] * b.v[1], v[2] * b.v[0] - v[0] * b.v[2],
-            v[0] * b.v[1] - v[1] * b.v[0]};
+    const i4 yzx = {1, 2, 0, 3}, zxy = {2, 0, 1, 3};
+    return Vec3(__builtin_shuffle(v, yzx) * __builtin_shuffle(b.v, zxy) -
+                __builtin_shuffle(v, zxy) * __builtin_shuffle(b.v, yzx));
   }
   double squaredNorm() const { return dot(*this); }
   double norm() const { return std::sqrt(squaredNorm()); }
-  Vec3 normalized() const;
+  Vec3 normalized() const { return Vec3(v * (1.0 / norm())); }
   Vec3& operator+=(const Vec3& b) {
-    v[0] += b.v[0], v[1] += b.v[1], v[2] += b.v[2];
+    v += b.v;
     return *this;
   }
   Vec3& operator-=(const Vec3& b) {
-    v[0] -= b.v[0], v[1] -= b.v[1], v[2] -= b.v[2];
+    v -= b.v;
     return *this;
   }
 };
 
 inline Vec3 operator+(const Vec3& a, const Vec3& b) {
-  return {a.v[0] + b.v[0], a.v[1] + b.v[1], a.v[2] + b.v[2]};
+  return Vec3(a.v + b.v);
 }
 inline Vec3 operator-(const Vec3& a, const Vec3& b) {
-  return {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
+  return Vec3(a.v - b.v);
 }
 inline Vec3 operator-(const Vec3& a) {
-  return {-a.v[0], -a.v[1], -a.v[2]};
+  return Vec3(-a.v);
 }
 inline Vec3 operator*(double s, const Vec3& a) {
-  return {s * a.v[0], s * a.v[1], s * a.v[2]};
+  return Vec3(s * a.v);
 }
 inline Vec3 operator*(const Vec3& a, double s) {
-  return s * a;
+  return Vec3(a.v * s);
 }
 inline Vec3 operator/(const Vec3& a, double s) {
-  return (1.0 / s) * a;
-}
-inline Vec3 Vec3::normalized() const {
-  return *this / norm();
+  return Vec3(a.v * (1.0 / s));
 }
 
 }  // namespace erythro::core
