@@ -103,8 +103,9 @@ inline HingeAngle hinge_angle(const Vec3& e, double el, double inv_el, const Vec
                               double inv_nb) {
   HingeAngle h;
   const double inv_ab = inv_na * inv_nb;
-  h.cos_theta = Na.dot(Nb) * inv_ab;
-  h.sin_theta = Na.cross(Nb).dot(e) * (inv_ab * inv_el);
+  const auto d = dot4(Na, Nb, Na.cross(Nb), e, uc, e, ud, e);
+  h.cos_theta = d[0] * inv_ab;
+  h.sin_theta = d[1] * (inv_ab * inv_el);
   // Moving c along n_alpha by delta turns alpha about the link by delta/h_c (h_c = |Na|/|e|
   // the height of c), flattening a convex hinge: d theta/d xc = -|e| Na/|Na|^2; likewise d.
   h.coef_c = -el * inv_na * inv_na;
@@ -112,8 +113,8 @@ inline HingeAngle hinge_angle(const Vec3& e, double el, double inv_el, const Vec
   // The link's ends share the rotation in proportion to the projections of c and d on the link
   // (Bridson et al. 2003); the four gradients sum to zero (translation invariance).
   const double inv_e2 = inv_el * inv_el;
-  h.proj_c = uc.dot(e) * inv_e2;
-  h.proj_d = ud.dot(e) * inv_e2;
+  h.proj_c = d[2] * inv_e2;
+  h.proj_d = d[3] * inv_e2;
   return h;
 }
 

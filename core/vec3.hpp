@@ -4,7 +4,10 @@
 // into partial SIMD packets assembled through the stack that stall on store-to-load
 // forwarding: the plaquette pass ran 5x slower; docs/performance.md.) Method names follow
 // Eigen's, and Eigen vectors convert. The fourth lane is always zero.
+#include <immintrin.h>
+
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 
 namespace erythro::core {
@@ -71,6 +74,22 @@ inline Vec3 operator*(const Vec3& a, double s) {
 }
 inline Vec3 operator/(const Vec3& a, double s) {
   return Vec3(a.v * (1.0 / s));
+}
+
+// Four dot products at once, {a1.b1, a2.b2, a3.b3, a4.b4}: the horizontal sums of the four
+// products share two horizontal adds and one lane swap (one dot alone costs about as much).
+inline std::array<double, 4> dot4(const Vec3& a1, const Vec3& b1, const Vec3& a2, const Vec3& b2,
+                                  const Vec3& a3, const Vec3& b3, const Vec3& a4, const Vec3& b4) {
+  const __m256d p1 = __m256d(a1.v * b1.v), p2 = __m256d(a2.v * b2.v);
+  const __m256d p3 = __m256d(a3.v * b3.v), p4 = __m256d(a4.v * b4.v);
+  const __m256d h12 = _mm256_hadd_pd(p1, p2);  // p1x+p1y, p2x+p2y, p1z+p1w, p2z+p2w
+  const __m256d h34 = _mm256_hadd_pd(p3, p4);
+  const __m256d lo = _mm256_permute2f128_pd(h12, h34, 0x20);  // low halves
+  const __m256d hi = _mm256_permute2f128_pd(h12, h34, 0x31);  // high halves
+  const __m256d d = _mm256_add_pd(lo, hi);
+  std::array<double, 4> r;
+  _mm256_storeu_pd(r.data(), d);
+  return r;
 }
 
 }  // namespace erythro::core
