@@ -24,7 +24,7 @@ add_compile_options(-Wall -Wextra)
 # (GCC 12 raises false -Wmaybe-uninitialized warnings in Eigen's AVX-512 reductions).
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=x86-64-v3 ERYTHRO_HAS_X86_64_V3)
-if(ERYTHRO_NATIVE AND ERYTHRO_HAS_X86_64_V3 AND CMAKE_BUILD_TYPE STREQUAL "Release")
+if(ERYTHRO_NATIVE AND ERYTHRO_HAS_X86_64_V3)
   add_compile_options(-march=x86-64-v3)
 endif()
 

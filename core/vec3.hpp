@@ -79,17 +79,21 @@ inline Vec3 operator/(const Vec3& a, double s) {
 // Four dot products at once, {a1.b1, a2.b2, a3.b3, a4.b4}: the horizontal sums of the four
 // products share two horizontal adds and one lane swap (one dot alone costs about as much).
 inline std::array<double, 4> dot4(const Vec3& a1, const Vec3& b1, const Vec3& a2, const Vec3& b2,
-                                  const Vec3& a3, const Vec3& b3, const Vec3& a4, const Vec3& b4) {
+                                  const Vec3& a3, const Vec3& b3, const Vec3& a4,
+                                  const Vec3& b4) {
+#ifdef __AVX__
   const __m256d p1 = __m256d(a1.v * b1.v), p2 = __m256d(a2.v * b2.v);
   const __m256d p3 = __m256d(a3.v * b3.v), p4 = __m256d(a4.v * b4.v);
   const __m256d h12 = _mm256_hadd_pd(p1, p2);  // p1x+p1y, p2x+p2y, p1z+p1w, p2z+p2w
   const __m256d h34 = _mm256_hadd_pd(p3, p4);
   const __m256d lo = _mm256_permute2f128_pd(h12, h34, 0x20);  // low halves
   const __m256d hi = _mm256_permute2f128_pd(h12, h34, 0x31);  // high halves
-  const __m256d d = _mm256_add_pd(lo, hi);
   std::array<double, 4> r;
-  _mm256_storeu_pd(r.data(), d);
+  _mm256_storeu_pd(r.data(), _mm256_add_pd(lo, hi));
   return r;
+#else  // builds without AVX (ERYTHRO_NATIVE=OFF)
+  return {a1.dot(b1), a2.dot(b2), a3.dot(b3), a4.dot(b4)};
+#endif
 }
 
 }  // namespace erythro::core
