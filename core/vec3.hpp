@@ -79,8 +79,7 @@ inline Vec3 operator/(const Vec3& a, double s) {
 // Four dot products at once, {a1.b1, a2.b2, a3.b3, a4.b4}: the horizontal sums of the four
 // products share two horizontal adds and one lane swap (one dot alone costs about as much).
 inline std::array<double, 4> dot4(const Vec3& a1, const Vec3& b1, const Vec3& a2, const Vec3& b2,
-                                  const Vec3& a3, const Vec3& b3, const Vec3& a4,
-                                  const Vec3& b4) {
+                                  const Vec3& a3, const Vec3& b3, const Vec3& a4, const Vec3& b4) {
 #ifdef __AVX__
   const __m256d p1 = __m256d(a1.v * b1.v), p2 = __m256d(a2.v * b2.v);
   const __m256d p3 = __m256d(a3.v * b3.v), p4 = __m256d(a4.v * b4.v);
