@@ -2,6 +2,8 @@
 // Element kernels of Eq. 1: one small function per term, from the same expressions for value
 // and gradient. The Energy sums them over the network; tests check each against finite
 // differences. Gradients are dF/dx (the force on a vertex is minus the gradient).
+#include <Eigen/Core>
+#include <array>
 #include <cmath>
 
 #include "core/vec3.hpp"
@@ -77,6 +79,68 @@ inline double plaquette_dE_dA(double C, double q, double inv_A) {
 // not depend on where the origin is.
 inline double volume_element(const Vec3& x0, const Vec3& x1, const Vec3& x2) {
   return x0.dot(x1.cross(x2)) * (1.0 / 6.0);
+}
+
+// ---- Second derivatives, for the Newton solver (3x3 blocks). ----
+
+using Mat3 = Eigen::Matrix3d;
+
+// [v]_x, the matrix of v x (.).
+inline Mat3 cross_matrix(const Vec3& v) {
+  Mat3 m;
+  m << 0, -v[2], v[1], v[2], 0, -v[0], -v[1], v[0], 0;
+  return m;
+}
+
+// Link element: d2V/dxa2 = V'' u u^T + (V'/L)(I - u u^T), u = (xa - xb)/L; the blocks at (b, b)
+// are the same and those at (a, b), (b, a) their negative. Requires 0 < L < Lmax.
+inline Mat3 link_hessian(const Wlc& w, const Vec3& xa, const Vec3& xb) {
+  const Eigen::Vector3d d = Eigen::Vector3d(xa - xb);
+  const double L = d.norm();
+  const Eigen::Vector3d u = d / L;
+  const Mat3 uu = u * u.transpose();
+  return w.stiffness(L) * uu + (w.tension(L) / L) * (Mat3::Identity() - uu);
+}
+
+// Second derivatives of the area A of the counter-clockwise triangle (x0, x1, x2): block [k][j]
+// is d2A/dx_k dx_j. With N = (x1 - x0) x (x2 - x0) = 2A n, the opposite edges
+// e_k = x_{k+2} - x_{k+1} and dN/dx_k = [e_k]_x, the gradient is g_k = -(e_k x N)/(4A), so
+//   d2A/dx_k dx_j = -(-[N]_x de_k/dx_j + [e_k]_x [e_j]_x)/(4A) - g_k g_j^T / A,
+// with de_k/dx_j = I for j = k+2, -I for j = k+1 and 0 for j = k.
+inline std::array<std::array<Mat3, 3>, 3> area_hessian(const Vec3& x0, const Vec3& x1,
+                                                       const Vec3& x2) {
+  const Vec3 x[3] = {x0, x1, x2};
+  const Vec3 N = area_normal(x0, x1, x2);
+  const double A = 0.5 * N.norm();
+  Vec3 e[3];
+  Eigen::Vector3d g[3];
+  for (int k = 0; k < 3; ++k) {
+    e[k] = x[(k + 2) % 3] - x[(k + 1) % 3];
+    g[k] = Eigen::Vector3d(-(1.0 / (4.0 * A)) * e[k].cross(N));
+  }
+  const Mat3 Nx = cross_matrix(N);
+  std::array<std::array<Mat3, 3>, 3> H;
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j) {
+      const double de = j == (k + 2) % 3 ? 1.0 : j == (k + 1) % 3 ? -1.0 : 0.0;
+      H[k][j] = -(-de * Nx + cross_matrix(e[k]) * cross_matrix(e[j])) / (4.0 * A) -
+                g[k] * g[j].transpose() / A;
+    }
+  return H;
+}
+
+// Second derivatives of the volume element x0 . (x1 x x2)/6: zero diagonal blocks, and
+// d2/dx_k dx_{k+1} = -[x_{k+2}]_x / 6, d2/dx_k dx_{k+2} = [x_{k+1}]_x / 6.
+inline std::array<std::array<Mat3, 3>, 3> volume_element_hessian(const Vec3& x0, const Vec3& x1,
+                                                                 const Vec3& x2) {
+  const Vec3 x[3] = {x0, x1, x2};
+  std::array<std::array<Mat3, 3>, 3> H;
+  for (int k = 0; k < 3; ++k) {
+    H[k][k] = Mat3::Zero();
+    H[k][(k + 1) % 3] = -cross_matrix(x[(k + 2) % 3]) / 6.0;
+    H[k][(k + 2) % 3] = cross_matrix(x[(k + 1) % 3]) / 6.0;
+  }
+  return H;
 }
 
 // Hinge (pair of plaquettes sharing link a->b): alpha = (a,b,c), beta = (b,a,d), both

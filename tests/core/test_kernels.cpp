@@ -159,3 +159,65 @@ TEST(Volume, ElementsOfATetrahedronSumToItsVolume) {
   for (auto& t : f) v += k::volume_element(p[t[0]], p[t[1]], p[t[2]]);
   EXPECT_NEAR(v, 2.0 * 3.0 * 4.0 / 6.0, 1e-14);
 }
+
+// Hessian blocks against central differences of the analytic gradients (relative 1e-5).
+namespace {
+double rel_err(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1e-300, b.cwiseAbs().maxCoeff());
+}
+}  // namespace
+
+TEST(Hessian, LinkMatchesFiniteDifferencesOfTheGradient) {
+  const k::Wlc w{erythro::core::units::kBT / 7.5, 237.75};
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 20; ++trial) {
+    Vec3 xa = random_vec(rng, 60), xb = random_vec(rng, 60);
+    if ((xa - xb).norm() < 5 || (xa - xb).norm() > 230) continue;
+    Eigen::Matrix3d fd;
+    for (int c = 0; c < 3; ++c) {
+      const double h = 1e-5;
+      Vec3 p = xa, m = xa;
+      p[c] += h;
+      m[c] -= h;
+      double v;
+      Vec3 gp, gm;
+      k::link(w, p, xb, v, gp);
+      k::link(w, m, xb, v, gm);
+      fd.col(c) = Eigen::Vector3d((gp - gm) / (2 * h));
+    }
+    EXPECT_LT(rel_err(k::link_hessian(w, xa, xb), fd), 1e-5) << "trial " << trial;
+  }
+}
+
+TEST(Hessian, AreaAndVolumeElementMatchFiniteDifferences) {
+  std::mt19937_64 rng(6);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::array<Vec3, 3> x = {random_vec(rng, 1), random_vec(rng, 1), random_vec(rng, 1)};
+    const auto HA = k::area_hessian(x[0], x[1], x[2]);
+    const auto HV = k::volume_element_hessian(x[0], x[1], x[2]);
+    auto grad_area = [&](int v) {
+      const Vec3 n = k::area_normal(x[0], x[1], x[2]).normalized();
+      return k::area_gradient(n, x[(v + 1) % 3], x[(v + 2) % 3]);
+    };
+    auto grad_volume = [&](int v) { return (1.0 / 6.0) * x[(v + 1) % 3].cross(x[(v + 2) % 3]); };
+    for (int kk = 0; kk < 3; ++kk)
+      for (int j = 0; j < 3; ++j) {
+        Eigen::Matrix3d fa, fv;
+        for (int c = 0; c < 3; ++c) {
+          const double h = 1e-6, keep = x[j][c];
+          x[j][c] = keep + h;
+          const Vec3 ap = grad_area(kk), vp = grad_volume(kk);
+          x[j][c] = keep - h;
+          const Vec3 am = grad_area(kk), vm = grad_volume(kk);
+          x[j][c] = keep;
+          fa.col(c) = Eigen::Vector3d((ap - am) / (2 * h));
+          fv.col(c) = Eigen::Vector3d((vp - vm) / (2 * h));
+        }
+        EXPECT_LT(rel_err(HA[kk][j], fa), 1e-5) << "area block " << kk << j;
+        if (kk != j) EXPECT_LT(rel_err(HV[kk][j], fv), 1e-5) << "volume block " << kk << j;
+        if (kk == j) EXPECT_LT(fv.cwiseAbs().maxCoeff(), 1e-9);
+        // Symmetry of the full Hessian.
+        EXPECT_LT(rel_err(HA[kk][j], HA[j][kk].transpose()), 1e-12);
+      }
+  }
+}
