@@ -3,6 +3,7 @@
 // and gradient. The Energy sums them over the network; tests check each against finite
 // differences. Gradients are dF/dx (the force on a vertex is minus the gradient).
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 
@@ -196,6 +197,54 @@ struct HingeGradient {
 inline HingeGradient hinge_gradient(const HingeAngle& h, const Vec3& Na, const Vec3& Nb) {
   const Vec3 gc = h.coef_c * Na, gd = h.coef_d * Nb;
   return {(h.proj_c - 1.0) * gc + (h.proj_d - 1.0) * gd, -h.proj_c * gc - h.proj_d * gd, gc, gd};
+}
+
+// Second derivatives of the signed dihedral angle of the hinge (a, b, c, d): the 12x12 matrix
+// d2 theta / dx_i dx_j, vertices in the order a, b, c, d. With e = xb - xa, u_c = xc - xa,
+// u_d = xd - xa, the normals are Na = e x u_c and Nb = u_d x e; the gradient of hinge_gradient,
+//   g_c = -|e| Na/|Na|^2, g_d = -|e| Nb/|Nb|^2, p_c = u_c.e/|e|^2, p_d = u_d.e/|e|^2,
+//   g_a = (p_c - 1) g_c + (p_d - 1) g_d, g_b = -p_c g_c - p_d g_d,
+// is differentiated with respect to (e, u_c, u_d) by the product rule and mapped to the
+// vertices (xa moves e, u_c and u_d by -1; xb, xc, xd each move one of them by +1).
+inline Eigen::Matrix<double, 12, 12> hinge_angle_hessian(const Vec3& xa, const Vec3& xb,
+                                                         const Vec3& xc, const Vec3& xd) {
+  using V3 = Eigen::Vector3d;
+  using R3 = Eigen::RowVector3d;
+  const V3 e = V3(xb - xa), uc = V3(xc - xa), ud = V3(xd - xa);
+  const V3 Na = e.cross(uc), Nb = ud.cross(e);
+  const double l = e.norm(), l2 = l * l, na = Na.squaredNorm(), nb = Nb.squaredNorm();
+  const V3 gc = -l / na * Na, gd = -l / nb * Nb;
+  const double pc = uc.dot(e) / l2, pd = ud.dot(e) / l2;
+  enum { E, UC, UD };
+  // d(Na)/dw, d(Nb)/dw for w = e, u_c, u_d.
+  const Mat3 Z = Mat3::Zero();
+  const Mat3 dNa[3] = {-cross_matrix(Vec3(uc)), cross_matrix(Vec3(e)), Z};
+  const Mat3 dNb[3] = {cross_matrix(Vec3(ud)), Z, -cross_matrix(Vec3(e))};
+  const R3 dl[3] = {e.transpose() / l, R3::Zero(), R3::Zero()};
+  const R3 dpc[3] = {uc.transpose() / l2 - 2 * uc.dot(e) / (l2 * l2) * e.transpose(),
+                     e.transpose() / l2, R3::Zero()};
+  const R3 dpd[3] = {ud.transpose() / l2 - 2 * ud.dot(e) / (l2 * l2) * e.transpose(), R3::Zero(),
+                     e.transpose() / l2};
+  Mat3 dg[4][3];  // d g_v / d w, v = a, b, c, d
+  for (int w = 0; w < 3; ++w) {
+    const R3 dna = 2 * Na.transpose() * dNa[w], dnb = 2 * Nb.transpose() * dNb[w];
+    const Mat3 dgc = -Na * dl[w] / na - l / na * dNa[w] + l / (na * na) * Na * dna;
+    const Mat3 dgd = -Nb * dl[w] / nb - l / nb * dNb[w] + l / (nb * nb) * Nb * dnb;
+    dg[0][w] = gc * dpc[w] + (pc - 1) * dgc + gd * dpd[w] + (pd - 1) * dgd;
+    dg[1][w] = -gc * dpc[w] - pc * dgc - gd * dpd[w] - pd * dgd;
+    dg[2][w] = dgc;
+    dg[3][w] = dgd;
+  }
+  // How each vertex moves (e, u_c, u_d).
+  const double J[4][3] = {{-1, -1, -1}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  Eigen::Matrix<double, 12, 12> H;
+  for (int v = 0; v < 4; ++v)
+    for (int u = 0; u < 4; ++u) {
+      Mat3 b = Mat3::Zero();
+      for (int w = 0; w < 3; ++w) b += J[u][w] * dg[v][w];
+      H.block<3, 3>(3 * v, 3 * u) = b;
+    }
+  return H;
 }
 
 // Bending of one hinge, Eq. 4 with Eq. 5: k [1 - cos(theta - theta0)]

@@ -221,3 +221,36 @@ TEST(Hessian, AreaAndVolumeElementMatchFiniteDifferences) {
       }
   }
 }
+
+TEST(Hessian, HingeAngleMatchesFiniteDifferencesOfTheGradient) {
+  std::mt19937_64 rng(8);
+  for (int trial = 0; trial < 30; ++trial) {
+    Hinge4 h = folded(0.5 * (trial % 3) - 0.4, 0.3 - 0.05 * (trial % 5));
+    h.a += random_vec(rng, 0.1);
+    h.b += random_vec(rng, 0.1);
+    h.c += random_vec(rng, 0.1);
+    h.d += random_vec(rng, 0.1);
+    Vec3* pts[4] = {&h.a, &h.b, &h.c, &h.d};
+    auto gradient = [&] {
+      const auto g = k::hinge_gradient(angle_of(h), k::area_normal(h.a, h.b, h.c),
+                                       k::area_normal(h.b, h.a, h.d));
+      Eigen::Matrix<double, 12, 1> v;
+      v << Eigen::Vector3d(g.a), Eigen::Vector3d(g.b), Eigen::Vector3d(g.c), Eigen::Vector3d(g.d);
+      return v;
+    };
+    const Eigen::Matrix<double, 12, 12> H = k::hinge_angle_hessian(h.a, h.b, h.c, h.d);
+    Eigen::Matrix<double, 12, 12> fd;
+    for (int v = 0; v < 4; ++v)
+      for (int c = 0; c < 3; ++c) {
+        const double step = 1e-6, keep = (*pts[v])[c];
+        (*pts[v])[c] = keep + step;
+        const auto gp = gradient();
+        (*pts[v])[c] = keep - step;
+        const auto gm = gradient();
+        (*pts[v])[c] = keep;
+        fd.col(3 * v + c) = (gp - gm) / (2 * step);
+      }
+    EXPECT_LT((H - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff(), 1e-5) << "trial " << trial;
+    EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-9 * H.cwiseAbs().maxCoeff());
+  }
+}
