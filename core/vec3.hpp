@@ -3,8 +3,11 @@
 // its arithmetic is one AVX instruction. (Eigen::Vector3d in these loops compiles, with GCC 12,
 // into partial SIMD packets assembled through the stack that stall on store-to-load
 // forwarding: the plaquette pass ran 5x slower; docs/performance.md.) Method names follow
-// Eigen's, and Eigen vectors convert. The fourth lane is always zero.
+// Eigen's, and Eigen vectors convert. The fourth lane is always zero. (GCC vector extensions:
+// the project builds with GCC.)
+#ifdef __AVX__
 #include <immintrin.h>
+#endif
 
 #include <Eigen/Core>
 #include <array>
