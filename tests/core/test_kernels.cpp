@@ -180,9 +180,9 @@ TEST(Hessian, LinkMatchesFiniteDifferencesOfTheGradient) {
       p[c] += h;
       m[c] -= h;
       double v;
-      Vec3 gp, gm;
-      k::link(w, p, xb, v, gp);
-      k::link(w, m, xb, v, gm);
+      Vec3 gp = Vec3::Zero(), gm = Vec3::Zero();
+      ASSERT_TRUE(k::link(w, p, xb, v, gp));
+      ASSERT_TRUE(k::link(w, m, xb, v, gm));
       fd.col(c) = Eigen::Vector3d((gp - gm) / (2 * h));
     }
     EXPECT_LT(rel_err(k::link_hessian(w, xa, xb), fd), 1e-5) << "trial " << trial;
@@ -214,8 +214,11 @@ TEST(Hessian, AreaAndVolumeElementMatchFiniteDifferences) {
           fv.col(c) = Eigen::Vector3d((vp - vm) / (2 * h));
         }
         EXPECT_LT(rel_err(HA[kk][j], fa), 1e-5) << "area block " << kk << j;
-        if (kk != j) EXPECT_LT(rel_err(HV[kk][j], fv), 1e-5) << "volume block " << kk << j;
-        if (kk == j) EXPECT_LT(fv.cwiseAbs().maxCoeff(), 1e-9);
+        if (kk != j) {
+          EXPECT_LT(rel_err(HV[kk][j], fv), 1e-5) << "volume block " << kk << j;
+        } else {
+          EXPECT_LT(fv.cwiseAbs().maxCoeff(), 1e-9);
+        }
         // Symmetry of the full Hessian.
         EXPECT_LT(rel_err(HA[kk][j], HA[j][kk].transpose()), 1e-12);
       }
@@ -235,7 +238,9 @@ TEST(Hessian, HingeAngleMatchesFiniteDifferencesOfTheGradient) {
       const auto g = k::hinge_gradient(angle_of(h), k::area_normal(h.a, h.b, h.c),
                                        k::area_normal(h.b, h.a, h.d));
       Eigen::Matrix<double, 12, 1> v;
-      v << Eigen::Vector3d(g.a), Eigen::Vector3d(g.b), Eigen::Vector3d(g.c), Eigen::Vector3d(g.d);
+      const Vec3 blocks[4] = {g.a, g.b, g.c, g.d};
+      for (int b = 0; b < 4; ++b)
+        for (int c = 0; c < 3; ++c) v[3 * b + c] = blocks[b][c];
       return v;
     };
     const Eigen::Matrix<double, 12, 12> H = k::hinge_angle_hessian(h.a, h.b, h.c, h.d);
