@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <type_traits>
 
 #include "core/kernels.hpp"
 #include "core/units.hpp"
@@ -13,6 +14,20 @@ namespace {
 Vec3 random_vec(std::mt19937_64& rng, double s) {
   std::uniform_real_distribution<double> u(-s, s);
   return {u(rng), u(rng), u(rng)};
+}
+
+// Central difference of f() with respect to the coordinate q, which is restored afterwards.
+// (The result is evaluated here: an Eigen expression would outlive plus and minus.)
+template <class F>
+auto central_difference(double& q, double h, F&& f) {
+  using Result = std::decay_t<decltype(f())>;
+  const double keep = q;
+  q = keep + h;
+  const Result plus = f();
+  q = keep - h;
+  const Result minus = f();
+  q = keep;
+  return Result((plus - minus) / (2 * h));
 }
 }  // namespace
 
@@ -56,13 +71,7 @@ TEST(Plaquette, AreaGradientMatchesFiniteDifferences) {
     for (int v = 0; v < 3; ++v) {
       const Vec3 g = k::area_gradient(n, x[(v + 1) % 3], x[(v + 2) % 3]);
       for (int c = 0; c < 3; ++c) {
-        const double h = 1e-6, keep = x[v][c];
-        x[v][c] = keep + h;
-        const double ap = area();
-        x[v][c] = keep - h;
-        const double am = area();
-        x[v][c] = keep;
-        EXPECT_NEAR(g[c], (ap - am) / (2 * h), 1e-8);
+        EXPECT_NEAR(g[c], central_difference(x[v][c], 1e-6, area), 1e-8);
       }
     }
   }
@@ -127,13 +136,8 @@ TEST(Hinge, AngleGradientMatchesFiniteDifferences) {
     for (int v = 0; v < 4; ++v) {
       sum += grads[v];
       for (int c = 0; c < 3; ++c) {
-        const double step = 1e-6, keep = (*pts[v])[c];
-        (*pts[v])[c] = keep + step;
-        const double tp = theta();
-        (*pts[v])[c] = keep - step;
-        const double tm = theta();
-        (*pts[v])[c] = keep;
-        EXPECT_NEAR(grads[v][c], (tp - tm) / (2 * step), 1e-7) << "trial " << trial;
+        EXPECT_NEAR(grads[v][c], central_difference((*pts[v])[c], 1e-6, theta), 1e-7)
+            << "trial " << trial;
       }
     }
     EXPECT_LT(sum.norm(), 1e-12);  // translation invariance
@@ -174,17 +178,14 @@ TEST(Hessian, LinkMatchesFiniteDifferencesOfTheGradient) {
     Vec3 xa = random_vec(rng, 60), xb = random_vec(rng, 60);
     if ((xa - xb).norm() < 5 || (xa - xb).norm() > 230) continue;
     Eigen::Matrix3d fd;
-    for (int c = 0; c < 3; ++c) {
-      const double h = 1e-5;
-      Vec3 p = xa, m = xa;
-      p[c] += h;
-      m[c] -= h;
+    auto gradient = [&] {
       double v;
-      Vec3 gp = Vec3::Zero(), gm = Vec3::Zero();
-      ASSERT_TRUE(k::link(w, p, xb, v, gp));
-      ASSERT_TRUE(k::link(w, m, xb, v, gm));
-      fd.col(c) = Eigen::Vector3d((gp - gm) / (2 * h));
-    }
+      Vec3 g = Vec3::Zero();
+      EXPECT_TRUE(k::link(w, xa, xb, v, g));
+      return g;
+    };
+    for (int c = 0; c < 3; ++c)
+      fd.col(c) = Eigen::Vector3d(central_difference(xa[c], 1e-5, gradient));
     EXPECT_LT(rel_err(k::link_hessian(w, xa, xb), fd), 1e-5) << "trial " << trial;
   }
 }
@@ -204,14 +205,10 @@ TEST(Hessian, AreaAndVolumeElementMatchFiniteDifferences) {
       for (int j = 0; j < 3; ++j) {
         Eigen::Matrix3d fa, fv;
         for (int c = 0; c < 3; ++c) {
-          const double h = 1e-6, keep = x[j][c];
-          x[j][c] = keep + h;
-          const Vec3 ap = grad_area(kk), vp = grad_volume(kk);
-          x[j][c] = keep - h;
-          const Vec3 am = grad_area(kk), vm = grad_volume(kk);
-          x[j][c] = keep;
-          fa.col(c) = Eigen::Vector3d((ap - am) / (2 * h));
-          fv.col(c) = Eigen::Vector3d((vp - vm) / (2 * h));
+          fa.col(c) =
+              Eigen::Vector3d(central_difference(x[j][c], 1e-6, [&] { return grad_area(kk); }));
+          fv.col(c) =
+              Eigen::Vector3d(central_difference(x[j][c], 1e-6, [&] { return grad_volume(kk); }));
         }
         EXPECT_LT(rel_err(HA[kk][j], fa), 1e-5) << "area block " << kk << j;
         if (kk != j) {
@@ -247,13 +244,7 @@ TEST(Hessian, HingeAngleMatchesFiniteDifferencesOfTheGradient) {
     Eigen::Matrix<double, 12, 12> fd;
     for (int v = 0; v < 4; ++v)
       for (int c = 0; c < 3; ++c) {
-        const double step = 1e-6, keep = (*pts[v])[c];
-        (*pts[v])[c] = keep + step;
-        const auto gp = gradient();
-        (*pts[v])[c] = keep - step;
-        const auto gm = gradient();
-        (*pts[v])[c] = keep;
-        fd.col(3 * v + c) = (gp - gm) / (2 * step);
+        fd.col(3 * v + c) = central_difference((*pts[v])[c], 1e-6, gradient);
       }
     EXPECT_LT((H - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff(), 1e-5) << "trial " << trial;
     EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-9 * H.cwiseAbs().maxCoeff());
