@@ -42,6 +42,7 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 # studies -> minimizers -> core -> mesh.
 add_subdirectory(mesh)
 add_subdirectory(core)
+add_subdirectory(minimizers)
 add_subdirectory(studies)
 
 if(ERYTHRO_BUILD_TESTS)

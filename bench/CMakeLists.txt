@@ -3,3 +3,6 @@ add_executable(bench_energy bench_energy.cpp)
 target_link_libraries(bench_energy PRIVATE erythro_studies benchmark::benchmark)
 add_executable(energy_instructions energy_instructions.cpp)
 target_link_libraries(energy_instructions PRIVATE erythro_studies)
+
+add_executable(relax_convergence relax_convergence.cpp)
+target_link_libraries(relax_convergence PRIVATE erythro_studies)

@@ -2,6 +2,7 @@
 add_library(erythro_core
   parameters.cpp
   energy.cpp
+  hessian.cpp
   moduli.cpp)
 target_include_directories(erythro_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(erythro_core PUBLIC erythro_mesh Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)

@@ -7,9 +7,11 @@
 // Terms that are switched off (scale 0, or zero modulus, or no loads) are not built and cost
 // nothing. Energies in pN nm, gradients dF/dx in pN.
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "core/hessian.hpp"
 #include "core/kernels.hpp"
 #include "core/parameters.hpp"
 #include "mesh/surface.hpp"
@@ -56,6 +58,11 @@ class Energy {
   // Not reentrant (uses internal scratch space).
   EnergyTerms evaluate(const mesh::Points& x, mesh::Points* gradient = nullptr) const;
 
+  // The Hessian at x (core/hessian.hpp), from the same element kernels; false outside the
+  // energy's domain. H keeps its sparsity pattern between calls (it depends on the topology
+  // only), so a solver can reuse its symbolic factorization.
+  bool hessian(const mesh::Points& x, Hessian& H, HessianKind kind = HessianKind::exact) const;
+
   bool active(Term t) const { return active_[static_cast<int>(t)]; }
   const Parameters& parameters() const { return params_; }
   const mesh::Topology& topology() const { return *topology_; }
@@ -79,6 +86,7 @@ class Energy {
   std::vector<double> lmax_per_link_, inv_lmax_per_link_;  // Reference::per_link only
   std::vector<double> Cq_per_triangle_;
   int threads_ = 1;
+  mutable std::shared_ptr<const HessianPattern> pattern_;  // built on first use
 
   // Element ranges of each chunk and the window of vertices [wlo, whi] they touch.
   struct Chunk {

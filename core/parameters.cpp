@@ -15,6 +15,13 @@ Parameters Parameters::deflation() {
   return p;
 }
 
+Parameters Parameters::coarse_grained(double L0) const {
+  Parameters c = *this;
+  c.p_nm = p_nm * L0_nm / L0;
+  c.L0_nm = L0;
+  return c;
+}
+
 namespace {
 void require(bool ok, const char* name, double value, const char* what) {
   if (ok) return;

@@ -39,6 +39,10 @@ struct Parameters {
   static Parameters deflation();
 
   double lmax_nm() const { return lmax_ratio * L0_nm; }
+  // The same membrane on a network of link length L0 (coarse-graining): Lmax/L0 fixed and
+  // p L0 fixed keep the shear and area moduli (both scale as kBT/(p L0) at fixed L0/Lmax), and
+  // k_bend fixed keeps the bending modulus, which does not depend on L0 (docs/model.md).
+  Parameters coarse_grained(double L0) const;
   // Throws erythro::Error naming the first out-of-range parameter.
   void validate() const;
 };

@@ -253,6 +253,58 @@ Eigen::Vector3d Eq14Surface::project_radially(const Eigen::Vector3d& p) const {
   return std::hypot(r, y) * u;
 }
 
+Eigen::Vector2d Eq14Surface::meridian(double u) const {
+  const double s = std::sin(u), s2 = s * s;
+  return {R * s, R * std::cos(u) * (c0 + s2 * (c1 + s2 * c2))};
+}
+
+double Eq14Surface::distance(const Eigen::Vector3d& p) const {
+  // Nearest point of the meridian in the half-plane of p: coarse scan, then golden section.
+  const Eigen::Vector2d q(std::hypot(p.x(), p.z()), p.y());
+  auto d2 = [&](double u) { return (meridian(u) - q).squaredNorm(); };
+  const int n = 720;
+  int best = 0;
+  for (int i = 1; i <= n; ++i)
+    if (d2(kPi * i / n) < d2(kPi * best / n)) best = i;
+  double a = kPi * std::max(best - 1, 0) / n, b = kPi * std::min(best + 1, n) / n;
+  const double phi = 0.5 * (std::sqrt(5.0) - 1);
+  double c = b - phi * (b - a), d = a + phi * (b - a);
+  for (int it = 0; it < 60; ++it) {
+    if (d2(c) < d2(d))
+      b = d;
+    else
+      a = c;
+    c = b - phi * (b - a);
+    d = a + phi * (b - a);
+  }
+  return std::sqrt(d2(0.5 * (a + b)));
+}
+
+Surface map_equal_area(const Surface& sphere, const Eq14Surface& surface) {
+  // Cumulative area along the meridian, tabulated in u (trapezoid rule on a fine grid).
+  const int n = 20000;
+  std::vector<double> cum(n + 1, 0.0);
+  for (int i = 1; i <= n; ++i) {
+    const Eigen::Vector2d a = surface.meridian(kPi * (i - 1) / n), b = surface.meridian(kPi * i / n);
+    cum[i] = cum[i - 1] + kPi * (a.x() + b.x()) * (b - a).norm();  // 2 pi r ds
+  }
+  Surface out = sphere;
+  for (int v = 0; v < sphere.x.cols(); ++v) {
+    const Eigen::Vector3d p = sphere.x.col(v);
+    const double len = p.norm();
+    if (!(len > 0)) throw Error("equal-area map: vertex " + std::to_string(v) + " is at the origin");
+    const double frac = 0.5 * (1.0 - std::clamp(p.y() / len, -1.0, 1.0));
+    const double target = frac * cum[n];
+    const int i = std::clamp(int(std::upper_bound(cum.begin(), cum.end(), target) - cum.begin()), 1, n);
+    const double w = cum[i] > cum[i - 1] ? (target - cum[i - 1]) / (cum[i] - cum[i - 1]) : 0.0;
+    const Eigen::Vector2d m = surface.meridian(kPi * (i - 1 + w) / n);
+    const double phi = std::atan2(p.z(), p.x());
+    out.x.col(v) = Eigen::Vector3d(m.x() * std::cos(phi), m.y(), m.x() * std::sin(phi));
+  }
+  validate_geometry(out.topology, out.x, "equal-area map");
+  return out;
+}
+
 double Eq14Surface::area() const {
   // Surface of revolution about y, both halves: A = 2 * int 2 pi r |dC/dphi| dphi with the
   // meridian C(phi) = (R sin phi, R cos phi P(sin^2 phi)); smooth in phi (see project_radially).

@@ -29,7 +29,17 @@ struct Eq14Surface {
   // Area (nm^2) and volume (nm^3) of the analytic surface, by adaptive quadrature.
   double area() const;
   double volume() const;
+  // Point of the meridian C(u) = (R sin u, R cos u P(sin^2 u)), u in [0, pi] from the top pole
+  // to the bottom one, as (r, y); and the distance (nm) from p to the surface.
+  Eigen::Vector2d meridian(double u) const;
+  double distance(const Eigen::Vector3d& p) const;
 };
+
+// Maps a network on a sphere centred at the origin onto an Eq. 14 surface by an equal-area map:
+// a vertex keeps its azimuth about the y axis and its fraction of the area measured from the top
+// pole, (1 - cos theta) / 2, so that a network evenly spread on the sphere stays evenly spread
+// (radial projection instead stretches the links at a biconcave rim beyond Lmax).
+Surface map_equal_area(const Surface& sphere, const Eq14Surface& surface);
 
 // Moves every vertex radially onto `surface` (topology unchanged).
 Surface project_onto(const Surface& s, const Eq14Surface& surface);

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev            # dense and sparse linear algebra
   libnlopt-cxx-dev         # L-BFGS
   libsuitesparse-dev       # CHOLMOD
+  libopenblas0-serial      # fast BLAS for CHOLMOD (serial: threaded BLAS is slower on its small blocks)
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev  # Delaunay triangulation on the sphere
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libspectra-dev
   libgtest-dev libgmock-dev libbenchmark-dev

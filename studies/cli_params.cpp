@@ -55,6 +55,11 @@ void ParameterFlags::add_to(CLI::App& app, Scope scope) {
           ->group("Model parameters");
 }
 
+bool ParameterFlags::given(const std::string& flag) const {
+  const auto it = options_.find(flag);
+  return it != options_.end() && it->second->count() > 0;
+}
+
 core::Parameters ParameterFlags::resolve() const {
   core::Parameters p =
       preset_ == "deflation" ? core::Parameters::deflation() : core::Parameters::tweezers();

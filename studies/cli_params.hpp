@@ -23,6 +23,8 @@ class ParameterFlags {
   void add_to(CLI::App& app, Scope scope = Scope::network);
   // The preset with every explicitly given flag applied; validated (throws erythro::Error).
   core::Parameters resolve() const;
+  // Whether the flag (e.g. "--reference") was given on the command line.
+  bool given(const std::string& flag) const;
 
  private:
   std::string preset_ = "tweezers", bending_, reference_;

@@ -12,5 +12,7 @@ Action add_moduli_command(CLI::App& app);
 Action add_mesh_command(CLI::App& app);
 Action add_demo_command(CLI::App& app);
 Action add_sphere_bending_command(CLI::App& app);
+Action add_relax_command(CLI::App& app);
+Action add_fig4_command(CLI::App& app);
 
 }  // namespace erythro::studies

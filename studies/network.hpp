@@ -12,4 +12,10 @@ namespace erythro::studies {
 // for memory locality.
 mesh::Surface paper_network(uint64_t seed = 1);
 
+// The same construction at any size: the level-`level` icosahedron network on the Eq. 14 sphere,
+// decimated at random to `vertices` vertices (the paper's: level 6, 28,673).
+mesh::Surface sphere_network(int level, int vertices, uint64_t seed = 1);
+
+double mean_link_length(const mesh::Surface& s);
+
 }  // namespace erythro::studies

@@ -18,4 +18,5 @@ endfunction()
 
 erythro_tests(mesh erythro_mesh)
 erythro_tests(core erythro_core)
+erythro_tests(minimizers erythro_minimizers)
 erythro_tests(studies erythro_studies)

@@ -116,3 +116,14 @@ TEST(Moduli, RejectsUnequalInPlaneScales) {
   p.scale_wlc = 0.5;
   EXPECT_THROW(homogenized_moduli(p), erythro::Error);
 }
+
+TEST(Moduli, CoarseGrainingKeepsTheModuli) {
+  const Parameters fine = Parameters::tweezers();
+  const Moduli a = homogenized_moduli(fine);
+  for (double L0 : {150.0, 300.0}) {
+    const Moduli b = homogenized_moduli(fine.coarse_grained(L0));
+    EXPECT_NEAR(b.mu_uN_per_m.measured / a.mu_uN_per_m.measured, 1.0, 1e-6) << L0;
+    EXPECT_NEAR(b.K_uN_per_m.measured / a.K_uN_per_m.measured, 1.0, 1e-6) << L0;
+    EXPECT_NEAR(b.kappa_J.measured / a.kappa_J.measured, 1.0, 1e-6) << L0;
+  }
+}

@@ -596,3 +596,66 @@ TEST_F(Cli, ModuliRejectsFlagsThatDoNotEnterTheModuli) {
   EXPECT_THAT(run_failing({"moduli", "--area", "5"}).err, HasSubstr("--area"));
   EXPECT_THAT(run_failing({"moduli", "--bending", "eq15"}).err, HasSubstr("--bending"));
 }
+
+// ---- erythro relax and erythro fig4 ----
+
+TEST_F(Cli, RelaxConvergesAndWritesTheShapeAndSummary) {
+  make_level3("sphere.ply");
+  // Links of ~540 nm: the global reference L0 = 540 nm keeps them in the WLC's range.
+  const Args scene = {"--L0", "540", "--tweezers-force", "10", "--quiet"};
+  Args newton = {"relax", file("sphere.ply"), "--out", file("newton")};
+  newton.insert(newton.end(), scene.begin(), scene.end());
+  const Result r = run(newton);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"relaxed.ply", "relaxed.vtp", "summary.json"})
+    EXPECT_TRUE(fs::exists(file(std::string("newton/") + f))) << f;
+  const json s = json::parse(read_text(file("newton/summary.json")));
+  EXPECT_EQ(s["stop_reason"], "residual");
+  EXPECT_LE(s["residual_rms_pN"].get<double>(), 1e-6);
+  for (const char* k : {"iterations", "wall_s", "area_nm2", "volume_nm3", "diameter_um",
+                        "thickness_um", "energy_pN_nm"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  // The load stretches the cell along x: its diameter exceeds the sphere's 6.54 um.
+  EXPECT_GT(s["diameter_um"].get<double>(), 6.6);
+  // L-BFGS from the same start reaches the same energy.
+  Args lbfgs = {"relax", file("sphere.ply"), "--out", file("lbfgs"), "--solver", "lbfgs"};
+  lbfgs.insert(lbfgs.end(), scene.begin(), scene.end());
+  ASSERT_EQ(run(lbfgs).status, 0);
+  const json l = json::parse(read_text(file("lbfgs/summary.json")));
+  EXPECT_NEAR(l["energy_pN_nm"]["total"].get<double>() / s["energy_pN_nm"]["total"].get<double>(),
+              1.0, 1e-9);
+}
+
+TEST_F(Cli, RelaxRejectsAnUnknownSolverAndAnInfeasibleStart) {
+  make_level3("sphere.ply");
+  const Result a = run_failing({"relax", file("sphere.ply"), "--out", file("o"), "--solver", "cg"});
+  EXPECT_NE(a.err.find("--solver"), std::string::npos) << a.err;
+  // With L0 = 75 nm the 540 nm links are beyond Lmax: the message names a link.
+  const Result b = run_failing({"relax", file("sphere.ply"), "--out", file("o")});
+  EXPECT_NE(b.err.find("Lmax"), std::string::npos) << b.err;
+}
+
+TEST_F(Cli, RelaxThatDoesNotConvergeSaysSoAndExitsFour) {
+  make_level3("sphere.ply");
+  const Result r = run({"relax", file("sphere.ply"), "--out", file("o"), "--L0", "540",
+                        "--tweezers-force", "10", "--max-iterations", "1", "--quiet"});
+  EXPECT_EQ(r.status, 4) << r.err;
+  const json s = json::parse(read_text(file("o/summary.json")));
+  EXPECT_EQ(s["stop_reason"], "max_iterations");
+  EXPECT_EQ(s["converged"], false);
+}
+
+TEST_F(Cli, Fig4ReportsBothBendingModels) {
+  const Result r = run({"fig4", "--level", "3", "--vertices", "560", "--out", file("f4"), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(read_text(file("f4/fig4.json")));
+  EXPECT_NEAR(j["analytic"]["diameter_um"].get<double>(), 7.82, 1e-9);
+  EXPECT_NEAR(j["analytic"]["center_thickness_um"].get<double>(), 0.81, 1e-3);
+  // The start lies on the analytic surface (to the chord error of its plaquettes).
+  EXPECT_LT(j["start"]["distance_max_nm"].get<double>(), 1e-6);
+  for (const char* m : {"eq4", "eq15"}) {
+    EXPECT_EQ(j[m]["stop_reason"], "residual") << m;
+    EXPECT_GT(j[m]["distance_max_nm"].get<double>(), 0.0) << m;
+  }
+  EXPECT_TRUE(j["eq4_vs_eq15"].contains("max_vertex_distance_nm"));
+}

@@ -1,0 +1,10 @@
+# erythro::minimizers: solvers over a core::Energy, through the Problem interface.
+add_library(erythro_minimizers
+  problem.cpp
+  solver.cpp
+  newton.cpp
+  lbfgs.cpp)
+target_include_directories(erythro_minimizers PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(erythro_minimizers SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(erythro_minimizers PUBLIC erythro_core
+  PRIVATE ${CHOLMOD_LIBRARY} NLopt::nlopt OpenMP::OpenMP_CXX)

@@ -1,0 +1,266 @@
+#include "minimizers/newton.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace erythro::minimizers {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+struct Newton::Factor {
+  Factor() { llt.cholmod().print = 0; }  // failures are handled, not printed
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Upper> llt;
+  Eigen::Index rows = -1, nnz = -1;
+  std::vector<int> outer;  // the analysed pattern (column pointers), to detect a change
+  // The factorized matrix is S + shift I + U C U^T of some earlier iterate: with Z = S^-1 U and
+  // M = I + C U^T Z, its inverse applies as y - Z M^-1 C U^T y, y = S^-1 r (Woodbury).
+  Eigen::MatrixXd U, C, Z;
+  Eigen::PartialPivLU<Eigen::MatrixXd> M;
+  bool valid = false;
+  core::HessianKind kind = core::HessianKind::exact;
+  double shift = 0;
+
+  bool analysed(const Eigen::SparseMatrix<double>& S) const {
+    return S.rows() == rows && S.nonZeros() == nnz &&
+           std::equal(outer.begin(), outer.end(), S.outerIndexPtr());
+  }
+  // Factorizes H + shift I; false if it is not positive definite.
+  bool factorize(const core::Hessian& H, double shift_abs, core::HessianKind k) {
+    if (!analysed(H.sparse)) {
+      llt.analyzePattern(H.sparse);
+      rows = H.sparse.rows();
+      nnz = H.sparse.nonZeros();
+      outer.assign(H.sparse.outerIndexPtr(), H.sparse.outerIndexPtr() + H.sparse.outerSize() + 1);
+    }
+    llt.setShift(shift_abs);
+    llt.factorize(H.sparse);
+    valid = llt.info() == Eigen::Success;
+    if (!valid) return false;
+    kind = k;
+    shift = shift_abs;
+    U = H.U;
+    C = H.C;
+    if (U.cols() > 0) {
+      Z = llt.solve(U);
+      M.compute(Eigen::MatrixXd::Identity(U.cols(), U.cols()) + C * (U.transpose() * Z));
+    }
+    return true;
+  }
+  Eigen::VectorXd apply_inverse(const Eigen::VectorXd& r) const {
+    Eigen::VectorXd y = llt.solve(r);
+    if (U.cols() > 0) y -= Z * M.solve(C * (U.transpose() * y));
+    return y;
+  }
+};
+
+namespace {
+
+enum class Pcg { converged, max_iterations, negative_curvature };
+
+// Preconditioned conjugate gradients for (H + shift I) d = -g, from d = 0, until the residual
+// is below eta |g|. Stops at negative curvature (returning the last iterate, a descent
+// direction if there was one step).
+template <class Precond>
+Pcg pcg(const core::Hessian& H, double shift, const Eigen::VectorXd& g, const Precond& precond,
+        double eta, int max_iterations, Eigen::VectorXd& d, int& iterations) {
+  d.setZero(g.size());
+  Eigen::VectorXd r = -g, z = precond(r), p = z, Ap;
+  double rz = r.dot(z);
+  const double stop = eta * g.norm();
+  for (iterations = 0; iterations < max_iterations; ++iterations) {
+    Ap = H.apply(p) + shift * p;
+    const double pAp = p.dot(Ap);
+    if (!(pAp > 0)) return Pcg::negative_curvature;
+    const double a = rz / pAp;
+    d += a * p;
+    r -= a * Ap;
+    if (r.norm() <= stop) {
+      ++iterations;
+      return Pcg::converged;
+    }
+    z = precond(r);
+    const double rz_new = r.dot(z);
+    p = z + (rz_new / rz) * p;
+    rz = rz_new;
+  }
+  return Pcg::max_iterations;
+}
+
+}  // namespace
+
+Newton::Newton(NewtonOptions options) : options_(std::move(options)), factor_(new Factor) {}
+Newton::~Newton() = default;
+
+Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
+  const auto t_start = Clock::now();
+  const NewtonOptions& o = options_;
+  const Tolerances& tol = o.tolerances;
+  Report r;
+  r.solver = "newton";
+  Eigen::VectorXd g, gn, xn;
+  double f = problem.value(x, &g);
+  r.evaluations = 1;
+  auto finish = [&](StopReason why, std::string message) {
+    r.stop = why;
+    r.message = std::move(message);
+    r.energy = f;
+    if (std::isfinite(f)) {
+      const Residual res = residual(g);
+      r.residual_rms_pN = res.rms;
+      r.residual_max_pN = res.max;
+    }
+    r.wall_s = since(t_start);
+    return r;
+  };
+  if (!std::isfinite(f))
+    return finish(StopReason::infeasible_start, "the start is outside the energy's domain");
+
+  Factor& F = *factor_;
+  core::Hessian H;
+  double shift_rel = o.shift_floor;
+  int convex_left = 0;
+  const double g0 = g.norm();
+  char buf[256];
+  for (;;) {
+    const Residual res = residual(g);
+    if (res.rms <= tol.residual_rms_pN && res.max <= tol.residual_max_pN) {
+      std::snprintf(buf, sizeof buf, "converged: force residual %.3g pN RMS, %.3g pN max", res.rms,
+                    res.max);
+      return finish(StopReason::residual, buf);
+    }
+    if (r.iterations >= tol.max_iterations)
+      return finish(StopReason::max_iterations, "stopped after the maximum number of iterations");
+    if (since(t_start) > tol.max_wall_s)
+      return finish(StopReason::time_limit, "stopped at the time limit");
+
+    // Search direction: PCG on the current Hessian, preconditioned by the factorization of an
+    // earlier one (refreshed when PCG needs too many iterations), inexact Newton with forcing
+    // term eta = min(0.1, sqrt(|g|/|g0|)).
+    core::HessianKind kind = o.hessian == HessianChoice::convex || convex_left > 0
+                                 ? core::HessianKind::convex
+                                 : core::HessianKind::exact;
+    const double eta = std::min(0.1, std::sqrt(g.norm() / g0));
+    Eigen::VectorXd d;
+    bool assembled = false;
+    for (int attempt = 0;; ++attempt) {
+      if (attempt > 8)
+        return finish(StopReason::solver_failure, "no usable Newton direction");
+      auto t0 = Clock::now();
+      if (!assembled) {
+        if (!problem.hessian(x, H, kind))
+          return finish(StopReason::solver_failure, "the Hessian is undefined at a feasible point");
+        assembled = true;
+        r.time.assembly += since(t0);
+      }
+      const double mean_diag = H.sparse.diagonal().cwiseAbs().mean();
+      const double shift = shift_rel * (mean_diag > 0 ? mean_diag : 1.0);
+      const bool fresh = !F.valid || F.kind != kind || F.rows != H.sparse.rows();
+      // The exact Hessian is not positive definite here (a saddle region, or compressed links):
+      // shift it, Levenberg-Marquardt style, which keeps its negative-curvature information;
+      // only if that takes a large shift, fall back to the convex approximation.
+      auto more_shift = [&] {
+        F.valid = false;
+        shift_rel = std::max(10 * shift_rel, 1e-6);
+        if (kind == core::HessianKind::exact && shift_rel > o.max_exact_shift) {
+          if (o.hessian != HessianChoice::automatic) return false;
+          kind = core::HessianKind::convex;
+          convex_left = o.convex_iterations;
+          assembled = false;
+          shift_rel = o.shift_floor;
+        }
+        return shift_rel <= 1e6;
+      };
+      if (fresh) {
+        t0 = Clock::now();
+        const bool ok = F.factorize(H, shift, kind);
+        ++r.factorizations;
+        r.time.factorization += since(t0);
+        if (!ok) {
+          if (!more_shift())
+            return finish(StopReason::solver_failure,
+                          "no positive-definite Newton system even with a large shift");
+          continue;
+        }
+      }
+      t0 = Clock::now();
+      int its = 0;
+      const Pcg status = pcg(
+          H, shift, g, [&](const Eigen::VectorXd& v) { return F.apply_inverse(v); }, eta,
+          o.max_pcg_iterations, d, its);
+      r.pcg_iterations += its;
+      r.time.solve += since(t0);
+      const bool descent = its > 0 && d.allFinite() && g.dot(d) < 0;
+      if (status == Pcg::converged && descent) break;
+      if (status == Pcg::negative_curvature) {
+        if (!more_shift())
+          return finish(StopReason::solver_failure, "the Hessian has negative curvature");
+        continue;
+      }
+      if (!fresh) {
+        F.valid = false;  // a stale preconditioner: refactorize at this iterate
+        continue;
+      }
+      if (descent) break;  // a fresh factor and PCG still short of eta: take what it has
+      if (!more_shift())
+        return finish(StopReason::solver_failure, "no descent direction from the Newton system");
+    }
+    if (convex_left > 0) --convex_left;
+    if (kind == core::HessianKind::convex) ++r.convex_steps;
+
+    // Feasible backtracking line search.
+    auto t0 = Clock::now();
+    const double gd = g.dot(d);
+    const double amax = problem.max_step(x, d);
+    double alpha = amax > 1.0 ? 1.0 : 0.9 * amax;
+    double fn = 0;
+    bool accepted = false;
+    for (int k = 0; k <= o.max_backtracks; ++k) {
+      xn = x + alpha * d;
+      fn = problem.value(xn, &gn);
+      ++r.evaluations;
+      if (std::isfinite(fn)) {
+        if (fn <= f + o.armijo * alpha * gd) {
+          accepted = true;
+          break;
+        }
+        // At rounding level the energy cannot tell steps apart; the residual can.
+        const double noise = 1e-12 * std::abs(f);
+        if (fn - f <= noise && residual(gn).rms < res.rms) {
+          accepted = true;
+          break;
+        }
+        // Minimizer of the quadratic through f, gd and fn, kept within [0.1, 0.5] alpha.
+        const double a = -gd * alpha * alpha / (2.0 * (fn - f - gd * alpha));
+        alpha = std::clamp(a, 0.1 * alpha, 0.5 * alpha);
+      } else {
+        alpha *= 0.25;  // outside the domain: back off
+      }
+    }
+    r.time.line_search += since(t0);
+    if (!accepted)
+      return finish(StopReason::line_search,
+                    "the line search found no lower energy along the Newton direction");
+    const double df = f - fn;
+    x.swap(xn);
+    g.swap(gn);
+    f = fn;
+    ++r.iterations;
+    shift_rel = std::max(o.shift_floor, 0.1 * shift_rel);
+    if (o.progress) {
+      const Residual rn = residual(g);
+      o.progress({r.iterations, f, rn.rms, rn.max, alpha, since(t_start),
+                  kind == core::HessianKind::exact ? "exact" : "convex"});
+    }
+    if (tol.energy_rel > 0 && std::abs(df) <= tol.energy_rel * std::abs(f))
+      return finish(StopReason::energy_change, "converged: relative energy change below tolerance");
+  }
+}
+
+}  // namespace erythro::minimizers

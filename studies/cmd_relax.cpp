@@ -1,0 +1,97 @@
+// erythro relax MESH --out DIR: the equilibrium shape of a network under Eq. 1 (and optional
+// tweezers load), by Newton (CHOLMOD) or L-BFGS (NLopt).
+#include <filesystem>
+#include <iostream>
+
+#include "core/energy.hpp"
+#include "mesh/atomic_file.hpp"
+#include "mesh/error.hpp"
+#include "mesh/io.hpp"
+#include "studies/cli_params.hpp"
+#include "studies/commands.hpp"
+#include "studies/relax.hpp"
+
+namespace erythro::studies {
+
+Action add_relax_command(CLI::App& app) {
+  struct Options {
+    std::string mesh, reference_mesh, out, solver = "newton";
+    double tweezers_force = 0;
+    RelaxSettings settings;
+    bool quiet = false;
+    ParameterFlags flags;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "relax", "Relax a network to its equilibrium shape (Newton or L-BFGS); writes the relaxed "
+               "mesh and DIR/summary.json");
+  cmd->add_option("mesh", o->mesh, "network file (.off or .ply)")->required();
+  cmd->add_option("--out", o->out, "output directory")->required();
+  cmd->add_option("--solver", o->solver, "newton (CHOLMOD) or lbfgs (NLopt) [newton]")
+      ->check(CLI::IsMember({"newton", "lbfgs"}));
+  cmd->add_option("--reference-mesh", o->reference_mesh,
+                  "geometry that sets the desired area and volume and the per-link reference "
+                  "[the mesh itself]");
+  cmd->add_option("--tweezers-force", o->tweezers_force,
+                  "total optical-tweezers force F (pN) on the 5% of vertices at largest and "
+                  "smallest x [0]");
+  auto& tol = o->settings.tolerances;
+  cmd->add_option("--residual", tol.residual_rms_pN,
+                  "converged when the RMS vertex force is at most this (pN) [1e-6]")
+      ->check(positive("--residual"));
+  cmd->add_option("--residual-max", tol.residual_max_pN,
+                  "... and the largest vertex force at most this (pN) [no limit]")
+      ->check(positive("--residual-max"));
+  cmd->add_option("--energy-rel", tol.energy_rel,
+                  "also stop when an iteration changes the energy by at most this, relative [0: "
+                  "off]")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-iterations", tol.max_iterations,
+                  "iteration limit (energy evaluations for lbfgs) [10000]")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--time-limit", tol.max_wall_s, "wall-time limit (s) [none]")
+      ->check(positive("--time-limit"));
+  cmd->add_option("--lbfgs-memory", o->settings.lbfgs_memory,
+                  "L-BFGS correction pairs kept [10]")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
+  o->flags.add_to(*cmd);
+  return [o] {
+    const core::Parameters params = o->flags.resolve();
+    mesh::Surface s = mesh::read_surface(o->mesh);
+    mesh::Points reference = s.x;
+    if (!o->reference_mesh.empty()) {
+      const mesh::Surface r = mesh::read_surface(o->reference_mesh);
+      if (r.topology.triangles() != s.topology.triangles())
+        throw Error(o->reference_mesh + ": the reference mesh must have the same triangles as " +
+                    o->mesh);
+      reference = r.x;
+    }
+    std::vector<core::PointLoad> loads;
+    if (o->tweezers_force != 0) loads = core::tweezers_loads(s.x, o->tweezers_force);
+    const core::Energy energy(s.topology, params, reference, std::move(loads));
+    if (!energy.evaluate(s.x).feasible)
+      throw Error(o->mesh + ": the start is outside the energy's domain: " +
+                  core::describe_infeasibility(energy, s.x));
+    std::filesystem::create_directories(o->out);
+    RelaxSettings settings = o->settings;
+    settings.solver = solver_from_string(o->solver);
+    if (!o->quiet) settings.log = &std::cerr;
+    const minimizers::Report r = relax(energy, s.x, settings);
+    nlohmann::json j = relax_summary(energy, s.x, r);
+    j["mesh"] = o->mesh;
+    const std::string dir = o->out + "/";
+    mesh::write_ply(dir + "relaxed.ply", s);
+    mesh::Points g;
+    energy.evaluate(s.x, &g);
+    const mesh::Points force = -g;
+    mesh::write_vtp(dir + "relaxed.vtp", s,
+                    {{"force_pN", 3, {force.data(), force.data() + force.size()}}});
+    write_atomically(dir + "summary.json", [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+    std::cerr << r.solver << ": " << r.message << " after " << r.iterations << " iterations, "
+              << r.wall_s << " s; wrote " << dir << "relaxed.ply, relaxed.vtp, summary.json\n";
+    return minimizers::converged(r.stop) ? 0 : 4;  // 4: ran, but did not converge
+  };
+}
+
+}  // namespace erythro::studies

@@ -1,0 +1,107 @@
+#include "studies/relax.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cstdio>
+
+#include "minimizers/lbfgs.hpp"
+#include "mesh/error.hpp"
+#include "studies/report.hpp"
+
+namespace erythro::studies {
+
+SolverKind solver_from_string(const std::string& name) {
+  if (name == "newton") return SolverKind::newton;
+  if (name == "lbfgs") return SolverKind::lbfgs;
+  throw Error("--solver: unknown solver '" + name + "' (newton or lbfgs)");
+}
+
+minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const RelaxSettings& s,
+                         minimizers::Newton* newton) {
+  const minimizers::EnergyProblem problem(energy);
+  Eigen::VectorXd v = minimizers::flat(x);
+  const char* name = s.solver == SolverKind::newton ? "newton" : "lbfgs";
+  minimizers::ProgressCallback progress;
+  if (s.log)
+    progress = [&s, name](const minimizers::Progress& p) {
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "%s %6d  E %.10e pN nm  residual %.3e pN RMS, %.3e max  step %.2g %s  %.1f s\n",
+                    name, p.iteration, p.energy, p.residual_rms_pN, p.residual_max_pN, p.step,
+                    p.note, p.wall_s);
+      *s.log << line << std::flush;
+    };
+  minimizers::Report r;
+  if (s.solver == SolverKind::newton) {
+    minimizers::Newton local;
+    minimizers::Newton& solver = newton ? *newton : local;
+    solver.options().tolerances = s.tolerances;
+    solver.options().progress = progress;
+    r = solver.minimize(problem, v);
+  } else {
+    minimizers::LbfgsOptions o;
+    o.tolerances = s.tolerances;
+    o.memory = s.lbfgs_memory;
+    o.progress = progress;
+    o.progress_every = 500;
+    r = minimizers::lbfgs(problem, v, o);
+  }
+  x = minimizers::points(v);
+  return r;
+}
+
+ShapeMetrics shape_metrics(const mesh::Points& x) {
+  ShapeMetrics m;
+  const int n = static_cast<int>(x.cols());
+  if (n == 0) return m;
+  const Eigen::Vector3d c = x.rowwise().mean();
+  const Eigen::Matrix3Xd d = x.colwise() - c;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d * d.transpose());
+  const Eigen::Vector3d axis = es.eigenvectors().col(0);  // smallest eigenvalue: shortest axis
+  double dmax2 = 0;
+#pragma omp parallel for reduction(max : dmax2) schedule(dynamic, 64)
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) dmax2 = std::max(dmax2, (x.col(i) - x.col(j)).squaredNorm());
+  m.diameter_um = std::sqrt(dmax2) * 1e-3;
+  const Eigen::VectorXd h = axis.transpose() * d;
+  m.thickness_um = (h.maxCoeff() - h.minCoeff()) * 1e-3;
+  const double r_center = 0.1 * 0.5 * m.diameter_um * 1e3;
+  double lo = 1e300, hi = -1e300;
+  for (int i = 0; i < n; ++i)
+    if ((d.col(i) - h[i] * axis).norm() <= r_center) lo = std::min(lo, h[i]), hi = std::max(hi, h[i]);
+  m.center_thickness_um = hi >= lo ? (hi - lo) * 1e-3 : 0.0;
+  return m;
+}
+
+nlohmann::json report_json(const minimizers::Report& r) {
+  return {{"solver", r.solver},
+          {"stop_reason", minimizers::to_string(r.stop)},
+          {"message", r.message},
+          {"converged", minimizers::converged(r.stop)},
+          {"iterations", r.iterations},
+          {"evaluations", r.evaluations},
+          {"factorizations", r.factorizations},
+          {"pcg_iterations", r.pcg_iterations},
+          {"convex_steps", r.convex_steps},
+          {"wall_s", r.wall_s},
+          {"time_s",
+           {{"assembly", r.time.assembly},
+            {"factorization", r.time.factorization},
+            {"solve", r.time.solve},
+            {"line_search", r.time.line_search}}}};
+}
+
+nlohmann::json relax_summary(const core::Energy& energy, const mesh::Points& x,
+                             const minimizers::Report& r) {
+  nlohmann::json j = energy_report(energy, x);
+  const nlohmann::json solver = report_json(r);
+  for (auto& [k, v] : solver.items()) j[k] = v;
+  j["residual_rms_pN"] = j["force_rms_pN"];
+  j["residual_max_pN"] = j["force_max_pN"];
+  const ShapeMetrics m = shape_metrics(x);
+  j["diameter_um"] = m.diameter_um;
+  j["thickness_um"] = m.thickness_um;
+  j["center_thickness_um"] = m.center_thickness_um;
+  return j;
+}
+
+}  // namespace erythro::studies

@@ -1,0 +1,173 @@
+// The minimizers on the energy of Eq. 1: the feasible step, Newton and L-BFGS reaching the same
+// equilibrium from the same start, and how runs end.
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <random>
+
+#include "core/energy.hpp"
+#include "mesh/generators.hpp"
+#include "minimizers/lbfgs.hpp"
+#include "minimizers/newton.hpp"
+
+using namespace erythro;
+using minimizers::EnergyProblem;
+using minimizers::StopReason;
+
+namespace {
+
+struct Scene {
+  mesh::Surface s;
+  core::Parameters p;
+  mesh::Points start;
+};
+
+Scene small_scene(uint64_t seed) {
+  Scene sc;
+  sc.s = mesh::decimate(mesh::icosphere(3, 1000.0), 150, seed);
+  double sum = 0;
+  for (const auto& l : sc.s.topology.links()) sum += (sc.s.x.col(l[0]) - sc.s.x.col(l[1])).norm();
+  sc.p = core::Parameters::tweezers().coarse_grained(sum / sc.s.topology.num_links());
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-0.05 * sc.p.L0_nm, 0.05 * sc.p.L0_nm);
+  sc.start = sc.s.x;
+  for (int i = 0; i < sc.start.size(); ++i) sc.start.data()[i] += u(rng);
+  return sc;
+}
+
+// Largest vertex distance between two shapes after the best rigid alignment (Kabsch): a free
+// cell may end up turned by rounding-level torques.
+double aligned_distance(const mesh::Points& a, const mesh::Points& b) {
+  const Eigen::Vector3d ca = a.rowwise().mean(), cb = b.rowwise().mean();
+  const mesh::Points A = a.colwise() - ca, B = b.colwise() - cb;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(B * A.transpose(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixV() * svd.matrixU().transpose();
+  if (R.determinant() < 0) {
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    D(2, 2) = -1;
+    R = svd.matrixV() * D * svd.matrixU().transpose();
+  }
+  return ((R * B) - A).colwise().norm().maxCoeff();
+}
+
+}  // namespace
+
+TEST(MaxStep, StopsAtLmaxAndBeforeAFoldedPlaquette) {
+  const Scene sc = small_scene(1);
+  const core::Energy e(sc.s.topology, sc.p, sc.s.x);
+  const EnergyProblem problem(e);
+  const Eigen::VectorXd x = minimizers::flat(sc.s.x);
+  // Pull vertex 0 outward: its links reach Lmax at the returned step.
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(x.size());
+  d.segment<3>(0) = sc.s.x.col(0).normalized();
+  const double t = problem.max_step(x, d);
+  ASSERT_TRUE(std::isfinite(t));
+  const Eigen::VectorXd xt = x + t * d;
+  double longest = 0;
+  for (int i = 0; i < sc.s.topology.num_links(); ++i) {
+    const auto& l = sc.s.topology.links()[i];
+    longest = std::max(longest, (xt.segment<3>(3 * l[0]) - xt.segment<3>(3 * l[1])).norm() /
+                                    e.link_lmax(i));
+  }
+  EXPECT_NEAR(longest, 1.0, 1e-9);
+  EXPECT_TRUE(std::isfinite(problem.value(x + 0.999 * t * d, nullptr)));
+  EXPECT_FALSE(std::isfinite(problem.value(x + 1.001 * t * d, nullptr)));
+  // Push vertex 0 inward through the cell: a plaquette would turn over first.
+  core::Parameters no_wlc = sc.p;
+  no_wlc.scale_wlc = 0;
+  const core::Energy e2(sc.s.topology, no_wlc, sc.s.x);
+  const double t2 = EnergyProblem(e2).max_step(x, -d);
+  ASSERT_TRUE(std::isfinite(t2));
+  // At t2 one plaquette stands on edge (N(t) . N(0) = 0); before it, none has turned.
+  auto least_alignment = [&](double t) {
+    const Eigen::VectorXd y = x - t * d;
+    double least = 1e300;
+    for (const auto& f : sc.s.topology.triangles()) {
+      auto N = [&](const Eigen::VectorXd& z) {
+        const Eigen::Vector3d a = z.segment<3>(3 * f[0]), b = z.segment<3>(3 * f[1]),
+                              c = z.segment<3>(3 * f[2]);
+        return Eigen::Vector3d((b - a).cross(c - a));
+      };
+      least = std::min(least, N(y).dot(N(x)) / N(x).squaredNorm());
+    }
+    return least;
+  };
+  EXPECT_NEAR(least_alignment(t2), 0.0, 1e-9);
+  EXPECT_GT(least_alignment(0.99 * t2), 0.0);
+}
+
+TEST(Minimizers, NewtonAndLbfgsReachTheSameEquilibrium) {
+  for (const bool loaded : {false, true}) {
+    const Scene sc = small_scene(2);
+    std::vector<core::PointLoad> loads;
+    if (loaded) loads = core::tweezers_loads(sc.s.x, 30.0);
+    const core::Energy e(sc.s.topology, sc.p, sc.s.x, loads);
+    const EnergyProblem problem(e);
+    minimizers::Tolerances tol;
+    tol.residual_rms_pN = 1e-8;
+    Eigen::VectorXd xn = minimizers::flat(sc.start), xl = xn;
+    minimizers::NewtonOptions no;
+    no.tolerances = tol;
+    minimizers::Newton newton(no);
+    const minimizers::Report rn = newton.minimize(problem, xn);
+    minimizers::LbfgsOptions lo;
+    lo.tolerances = tol;
+    lo.tolerances.residual_rms_pN = 1e-6;  // L-BFGS's line search meets rounding earlier
+    lo.tolerances.max_iterations = 100000;
+    const minimizers::Report rl = minimizers::lbfgs(problem, xl, lo);
+    ASSERT_EQ(rn.stop, StopReason::residual) << rn.message;
+    ASSERT_EQ(rl.stop, StopReason::residual) << rl.message;
+    EXPECT_LE(rn.residual_rms_pN, 1e-8);
+    std::printf("loaded %d: newton %d iterations, lbfgs %d evaluations, energies differ by %.2e\n",
+                loaded, rn.iterations, rl.evaluations, rl.energy / rn.energy - 1);
+    EXPECT_LT(rn.iterations, 30);
+    EXPECT_NEAR(rl.energy / rn.energy, 1.0, 1e-9) << "loaded " << loaded;
+    EXPECT_LT(aligned_distance(minimizers::points(xn), minimizers::points(xl)), 1e-2)
+        << "loaded " << loaded;
+    // The relaxed shape is a minimum: lower than the start.
+    EXPECT_LT(rn.energy, problem.value(minimizers::flat(sc.start), nullptr));
+  }
+}
+
+TEST(Minimizers, ReuseTheFactorizationAcrossLoadSteps) {
+  const Scene sc = small_scene(3);
+  minimizers::Newton newton;
+  newton.options().tolerances.residual_rms_pN = 1e-7;
+  Eigen::VectorXd x = minimizers::flat(sc.s.x);
+  int total_factorizations = 0, total_iterations = 0;
+  for (double F : {0.0, 10.0, 20.0}) {
+    const core::Energy e(sc.s.topology, sc.p, sc.s.x, core::tweezers_loads(sc.s.x, F));
+    const minimizers::Report r = newton.minimize(EnergyProblem(e), x);
+    ASSERT_EQ(r.stop, StopReason::residual) << r.message;
+    total_factorizations += r.factorizations;
+    total_iterations += r.iterations;
+  }
+  // Warm starts and a kept factor (PCG preconditioner): fewer factorizations than Newton steps.
+  EXPECT_LT(total_factorizations, total_iterations);
+}
+
+TEST(Minimizers, EveryRunSaysHowItEnded) {
+  const Scene sc = small_scene(4);
+  const core::Energy e(sc.s.topology, sc.p, sc.s.x);
+  const EnergyProblem problem(e);
+  Eigen::VectorXd x = minimizers::flat(sc.start);
+  minimizers::Newton newton;
+  newton.options().tolerances.max_iterations = 1;
+  minimizers::Report r = newton.minimize(problem, x);
+  EXPECT_EQ(r.stop, StopReason::max_iterations);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_GT(r.residual_rms_pN, 0);
+  // A start outside the domain is refused by both solvers.
+  mesh::Points bad = sc.s.x;
+  bad.col(0) *= 10;
+  Eigen::VectorXd xb = minimizers::flat(bad);
+  EXPECT_EQ(newton.minimize(problem, xb).stop, StopReason::infeasible_start);
+  EXPECT_EQ(minimizers::lbfgs(problem, xb).stop, StopReason::infeasible_start);
+  // L-BFGS with an evaluation budget.
+  minimizers::LbfgsOptions lo;
+  lo.tolerances.max_iterations = 20;
+  Eigen::VectorXd xl = minimizers::flat(sc.start);
+  r = minimizers::lbfgs(problem, xl, lo);
+  EXPECT_EQ(r.stop, StopReason::max_iterations);
+  EXPECT_LE(r.evaluations, 22);
+}
