@@ -123,11 +123,50 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
     return finish(StopReason::infeasible_start, "the start is outside the energy's domain");
 
   Factor& F = *factor_;
-  core::Hessian H;
-  double shift_rel = o.shift_floor;
-  int convex_left = 0;
+  core::Hessian H, Hp;  // the CG operator, and the matrix being factorized
+  // Levenberg-Marquardt shift of the operator, relative to its mean diagonal entry.
+  double lm = o.shift_floor;
   const double g0 = g.norm();
   char buf[256];
+  const core::HessianKind op_kind =
+      o.hessian == HessianChoice::convex ? core::HessianKind::convex : core::HessianKind::exact;
+  auto mean_diag = [](const core::Hessian& M) {
+    const double m = M.sparse.diagonal().cwiseAbs().mean();
+    return m > 0 ? m : 1.0;
+  };
+  auto assemble = [&](core::Hessian& M, core::HessianKind k) {
+    const auto t0 = Clock::now();
+    const bool ok = problem.hessian(x, M, k);
+    r.time.assembly += since(t0);
+    return ok;
+  };
+  auto factor_once = [&](const core::Hessian& M, double rel, core::HessianKind k) {
+    const auto t0 = Clock::now();
+    const bool ok = F.factorize(M, rel * mean_diag(M), k);
+    ++r.factorizations;
+    r.time.factorization += since(t0);
+    return ok;
+  };
+  // Factorizes the operator H + lm I at x, raising lm (x100, from 1e-5) until it is positive
+  // definite; for the exact Hessian only up to max_exact_shift (false beyond, unless the exact
+  // Hessian is all there is to use).
+  auto factor_operator = [&]() {
+    for (;;) {
+      if (factor_once(H, lm, op_kind)) return true;
+      const bool capped = op_kind == core::HessianKind::exact && o.hessian != HessianChoice::exact;
+      if (capped && lm >= o.max_exact_shift) return false;
+      if ((lm = std::max(100 * lm, 1e-5)) > 1e6) return false;
+    }
+  };
+  // The Newton step of the convex approximation at x: its own factorization and one solve.
+  auto convex_direction = [&](Eigen::VectorXd& d) {
+    if (!assemble(Hp, core::HessianKind::convex)) return false;
+    for (double rel = o.shift_floor; !factor_once(Hp, rel, core::HessianKind::convex);
+         rel = std::max(100 * rel, 1e-5))
+      if (rel > 1e6) return false;
+    d = -F.apply_inverse(g);
+    return d.allFinite() && g.dot(d) < 0;
+  };
   for (;;) {
     const Residual res = residual(g);
     if (res.rms <= tol.residual_rms_pN && res.max <= tol.residual_max_pN) {
@@ -140,79 +179,52 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
     if (since(t_start) > tol.max_wall_s)
       return finish(StopReason::time_limit, "stopped at the time limit");
 
-    // Search direction: PCG on the current Hessian, preconditioned by the factorization of an
-    // earlier one (refreshed when PCG needs too many iterations), inexact Newton with forcing
-    // term eta = min(0.1, sqrt(|g|/|g0|)).
-    core::HessianKind kind = o.hessian == HessianChoice::convex || convex_left > 0
-                                 ? core::HessianKind::convex
-                                 : core::HessianKind::exact;
+    // Search direction: CG on H + lm I, preconditioned by the factorization of that matrix at an
+    // earlier iterate, refreshed when CG needs too many iterations (inexact Newton: CG stops at
+    // eta |g|, eta = min(0.1, sqrt(|g|/|g0|))). Where the exact Hessian has negative curvature
+    // (saddle regions, compressed links) lm grows, Levenberg-Marquardt style, which keeps the
+    // curvature information; past max_exact_shift the step is the convex Newton step instead.
+    if (!assemble(H, op_kind))
+      return finish(StopReason::solver_failure, "the Hessian is undefined at a feasible point");
     const double eta = std::min(0.1, std::sqrt(g.norm() / g0));
     Eigen::VectorXd d;
-    bool assembled = false;
+    bool fresh = false, convex_step = op_kind == core::HessianKind::convex;
     for (int attempt = 0;; ++attempt) {
-      if (attempt > 8)
-        return finish(StopReason::solver_failure, "no usable Newton direction");
-      auto t0 = Clock::now();
-      if (!assembled) {
-        if (!problem.hessian(x, H, kind))
-          return finish(StopReason::solver_failure, "the Hessian is undefined at a feasible point");
-        assembled = true;
-        r.time.assembly += since(t0);
-      }
-      const double mean_diag = H.sparse.diagonal().cwiseAbs().mean();
-      const double shift = shift_rel * (mean_diag > 0 ? mean_diag : 1.0);
-      const bool fresh = !F.valid || F.kind != kind || F.rows != H.sparse.rows();
-      // The exact Hessian is not positive definite here (a saddle region, or compressed links):
-      // shift it, Levenberg-Marquardt style, which keeps its negative-curvature information;
-      // only if that takes a large shift, fall back to the convex approximation.
-      auto more_shift = [&] {
-        F.valid = false;
-        shift_rel = std::max(10 * shift_rel, 1e-6);
-        if (kind == core::HessianKind::exact && shift_rel > o.max_exact_shift) {
-          if (o.hessian != HessianChoice::automatic) return false;
-          kind = core::HessianKind::convex;
-          convex_left = o.convex_iterations;
-          assembled = false;
-          shift_rel = o.shift_floor;
-        }
-        return shift_rel <= 1e6;
-      };
-      if (fresh) {
-        t0 = Clock::now();
-        const bool ok = F.factorize(H, shift, kind);
-        ++r.factorizations;
-        r.time.factorization += since(t0);
-        if (!ok) {
-          if (!more_shift())
+      if (attempt > 12) return finish(StopReason::solver_failure, "no usable Newton direction");
+      if (!F.valid || F.rows != H.sparse.rows()) {
+        if (!factor_operator()) {
+          F.valid = false;
+          if (!convex_direction(d))
             return finish(StopReason::solver_failure,
-                          "no positive-definite Newton system even with a large shift");
-          continue;
+                          "no descent direction, even from the convex Hessian");
+          F.valid = false;  // the convex factor does not precondition the exact operator
+          convex_step = true;
+          lm = o.shift_floor;
+          break;
         }
+        fresh = true;
       }
-      t0 = Clock::now();
+      const auto t0 = Clock::now();
       int its = 0;
       const Pcg status = pcg(
-          H, shift, g, [&](const Eigen::VectorXd& v) { return F.apply_inverse(v); }, eta,
-          o.max_pcg_iterations, d, its);
+          H, lm * mean_diag(H), g, [&](const Eigen::VectorXd& v) { return F.apply_inverse(v); },
+          eta, o.max_pcg_iterations, d, its);
       r.pcg_iterations += its;
       r.time.solve += since(t0);
       const bool descent = its > 0 && d.allFinite() && g.dot(d) < 0;
       if (status == Pcg::converged && descent) break;
-      if (status == Pcg::negative_curvature) {
-        if (!more_shift())
-          return finish(StopReason::solver_failure, "the Hessian has negative curvature");
+      if (status == Pcg::negative_curvature || fresh) {
+        // H + lm I is indefinite here, or a fresh factor left CG short: more shift. A factor at
+        // the present shift would fail or repeat itself, so raise it before refactorizing.
+        if (status != Pcg::negative_curvature && descent) break;
+        F.valid = false;
+        lm = std::max(100 * lm, 1e-5);
         continue;
       }
-      if (!fresh) {
-        F.valid = false;  // a stale preconditioner: refactorize at this iterate
-        continue;
-      }
-      if (descent) break;  // a fresh factor and PCG still short of eta: take what it has
-      if (!more_shift())
-        return finish(StopReason::solver_failure, "no descent direction from the Newton system");
+      F.valid = false;  // a stale preconditioner: refactorize at this iterate
     }
-    if (convex_left > 0) --convex_left;
-    if (kind == core::HessianKind::convex) ++r.convex_steps;
+    if (convex_step) ++r.convex_steps;
+    const char* note = convex_step ? "convex" : "exact";
 
     // Feasible backtracking line search.
     auto t0 = Clock::now();
@@ -243,6 +255,19 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
         alpha *= 0.25;  // outside the domain: back off
       }
     }
+    // A full step that the energy would have let go further (the 1/A and 1/(1 - x) walls of
+    // Eqs. 7 and 9 make Newton steps short near slivers): try twice as far, keep the lower.
+    if (accepted && alpha == 1.0 && amax > 2.0) {
+      Eigen::VectorXd x2 = x + 2.0 * d, g2;
+      const double f2 = problem.value(x2, &g2);
+      ++r.evaluations;
+      if (f2 < fn) {
+        xn.swap(x2);
+        gn.swap(g2);
+        fn = f2;
+        alpha = 2.0;
+      }
+    }
     r.time.line_search += since(t0);
     if (!accepted)
       return finish(StopReason::line_search,
@@ -252,11 +277,11 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
     g.swap(gn);
     f = fn;
     ++r.iterations;
-    shift_rel = std::max(o.shift_floor, 0.1 * shift_rel);
+    lm = std::max(o.shift_floor, 0.1 * lm);
     if (o.progress) {
       const Residual rn = residual(g);
       o.progress({r.iterations, f, rn.rms, rn.max, alpha, since(t_start),
-                  kind == core::HessianKind::exact ? "exact" : "convex"});
+                  note, r.factorizations, r.pcg_iterations, lm});
     }
     if (tol.energy_rel > 0 && std::abs(df) <= tol.energy_rel * std::abs(f))
       return finish(StopReason::energy_change, "converged: relative energy change below tolerance");

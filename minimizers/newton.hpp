@@ -1,21 +1,25 @@
 #pragma once
 // Newton's method with a sparse Cholesky factorization (CHOLMOD), for equilibrium shapes.
 //
-// Each iteration solves (S + shift I + U C U^T) d = -g, S the sparse part of the Hessian and
-// U C U^T the low-rank part of the global terms, by conjugate gradients preconditioned with the
-// exact inverse of that matrix at an earlier iterate: S factorized by CHOLMOD (supernodal; the
+// Each step solves (H + lm I) d = -g, H = S + U C U^T the Hessian (S sparse, U C U^T the
+// low-rank part of the global terms), by conjugate gradients preconditioned with the exact
+// inverse of that matrix at an earlier iterate: S + lm I factorized by CHOLMOD (supernodal; the
 // symbolic analysis is done once per sparsity pattern and reused across iterations and calls,
-// e.g. load steps), the low-rank part applied by the Sherman-Morrison-Woodbury formula. A
-// factorization costs as much as ~40 preconditioned CG iterations on a 28,673-junction network
-// (the hinges couple second neighbours, which makes the factor dense), so it is refreshed only
-// when CG needs more than max_pcg_iterations; right after a refresh CG converges in one. The small shift keeps S
-// positive definite along the rigid-body modes of a free cell (three translations, and three
-// rotations without loads), along which the gradient has no component. Where the exact Hessian
-// is not positive definite the shift grows (Levenberg-Marquardt) until it is, and shrinks again
-// by 10 per iteration; past max_exact_shift the iteration uses the convex approximation
-// (core::HessianKind::convex) for a few iterations instead. A
-// backtracking line search takes only feasible steps (Problem::max_step) and needs the
-// Armijo decrease; near convergence, where energy differences reach rounding level, it accepts a
+// e.g. load steps), the low-rank part applied by the Sherman-Morrison-Woodbury formula. The
+// factor is refreshed only when CG needs more than max_pcg_iterations: on the 28,673-junction
+// network one factorization costs as much as ~35 preconditioned CG iterations (the hinges
+// couple second neighbours, which makes the factor dense). Right after a refresh CG converges
+// in one iteration.
+//
+// The shift lm (relative to the mean diagonal entry of S) has a floor that only makes the
+// rigid-body modes of a free cell factorizable (three translations, and three rotations
+// without loads); the gradient has no component along them. Where the exact Hessian is not
+// positive definite (saddle regions, compressed links), lm grows x100 (Levenberg-Marquardt)
+// and shrinks x10 per step afterwards. Past max_exact_shift the step is the Newton step of the
+// convex approximation (core::HessianKind::convex). A backtracking line search takes only
+// feasible steps (Problem::max_step) and needs the Armijo decrease. A full step is also tried
+// at twice the length; the 1/A and 1/(1 - x) walls of Eqs. 7 and 9 make Newton steps short
+// near slivers. Near convergence, where energy differences reach rounding level, it accepts a
 // step that lowers the force residual.
 #include <Eigen/Core>
 #include <memory>
@@ -30,12 +34,10 @@ enum class HessianChoice { automatic, exact, convex };
 struct NewtonOptions {
   Tolerances tolerances;
   HessianChoice hessian = HessianChoice::automatic;
-  // Shift of S relative to its mean diagonal entry: the floor, which only needs to make the
-  // rigid-body modes factorizable, and the growth when even the convex Hessian fails.
+  // Floor of the shift lm, relative to the mean diagonal entry of S.
   double shift_floor = 1e-9;
   // Largest shift of the exact Hessian (relative) before the convex approximation is used.
-  double max_exact_shift = 1e-1;
-  int convex_iterations = 3;  // after the exact Hessian fails, before trying it again
+  double max_exact_shift = 1e-3;
   // PCG iterations per Newton step before the preconditioning factorization is refreshed.
   int max_pcg_iterations = 20;
   double armijo = 1e-4;

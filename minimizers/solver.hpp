@@ -51,6 +51,8 @@ struct Progress {
   int iteration;
   double energy, residual_rms_pN, residual_max_pN, step, wall_s;
   const char* note = "";  // e.g. which Hessian the Newton step used
+  int factorizations = 0, pcg_iterations = 0;  // so far (Newton)
+  double shift = 0;                            // relative Levenberg-Marquardt shift (Newton)
 };
 using ProgressCallback = std::function<void(const Progress&)>;
 

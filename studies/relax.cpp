@@ -25,9 +25,10 @@ minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const Rela
     progress = [&s, name](const minimizers::Progress& p) {
       char line[200];
       std::snprintf(line, sizeof line,
-                    "%s %6d  E %.10e pN nm  residual %.3e pN RMS, %.3e max  step %.2g %s  %.1f s\n",
+                    "%s %6d  E %.10e pN nm  residual %.3e pN RMS, %.3e max  step %.2g %s"
+                    "  [%d factorizations, %d CG]  %.1f s\n",
                     name, p.iteration, p.energy, p.residual_rms_pN, p.residual_max_pN, p.step,
-                    p.note, p.wall_s);
+                    p.note, p.factorizations, p.pcg_iterations, p.wall_s);
       *s.log << line << std::flush;
     };
   minimizers::Report r;
