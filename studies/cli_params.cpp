@@ -55,6 +55,16 @@ void ParameterFlags::add_to(CLI::App& app, Scope scope) {
           ->group("Model parameters");
 }
 
+void add_network_input_options(CLI::App& app, std::string& reference_mesh,
+                               double& tweezers_force) {
+  app.add_option("--reference-mesh", reference_mesh,
+                 "geometry that sets the desired area and volume and the per-link reference "
+                 "[the mesh itself]");
+  app.add_option("--tweezers-force", tweezers_force,
+                 "total optical-tweezers force F (pN) on the 5% of vertices at largest and "
+                 "smallest x [0]");
+}
+
 bool ParameterFlags::given(const std::string& flag) const {
   const auto it = options_.find(flag);
   return it != options_.end() && it->second->count() > 0;

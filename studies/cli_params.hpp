@@ -34,6 +34,9 @@ class ParameterFlags {
 
 nlohmann::json to_json(const core::Parameters& p);
 
+// --reference-mesh and --tweezers-force, for the commands that read a network (read_network).
+void add_network_input_options(CLI::App& app, std::string& reference_mesh, double& tweezers_force);
+
 // A CLI11 check that a number is finite and > 0, with a readable message ("out of range: must
 // be positive (<what>)"); CLI11's own PositiveNumber prints the largest double.
 CLI::Validator positive(const std::string& what);

@@ -6,6 +6,7 @@
 #include "mesh/io.hpp"
 #include "studies/cli_params.hpp"
 #include "studies/commands.hpp"
+#include "studies/network.hpp"
 #include "studies/report.hpp"
 
 namespace erythro::studies {
@@ -21,12 +22,7 @@ Action add_energy_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "energy", "Evaluate the energy of a network (Eq. 1) by term; prints one JSON object");
   cmd->add_option("mesh", o->mesh, "network file (.off or .ply)")->required();
-  cmd->add_option("--reference-mesh", o->reference_mesh,
-                  "geometry that sets the desired area and volume and the per-link reference "
-                  "[the mesh itself]");
-  cmd->add_option("--tweezers-force", o->tweezers_force,
-                  "total optical-tweezers force F (pN) on the 5% of vertices at largest and "
-                  "smallest x [0]");
+  add_network_input_options(*cmd, o->reference_mesh, o->tweezers_force);
   cmd->add_option("--threads", o->threads,
                   "threads for the energy loops (networks above 2000 vertices) [OpenMP's maximum, "
                   "at most 4]")
@@ -35,18 +31,9 @@ Action add_energy_command(CLI::App& app) {
   o->flags.add_to(*cmd);
   return [o] {
     const core::Parameters params = o->flags.resolve();
-    const mesh::Surface s = mesh::read_surface(o->mesh);
-    mesh::Points reference = s.x;
-    if (!o->reference_mesh.empty()) {
-      const mesh::Surface r = mesh::read_surface(o->reference_mesh);
-      if (r.topology.triangles() != s.topology.triangles())
-        throw Error(o->reference_mesh + ": the reference mesh must have the same triangles as " +
-                    o->mesh);
-      reference = r.x;
-    }
-    std::vector<core::PointLoad> loads;
-    if (o->tweezers_force != 0) loads = core::tweezers_loads(s.x, o->tweezers_force);
-    core::Energy energy(s.topology, params, reference, std::move(loads));
+    NetworkInput in = read_network(o->mesh, o->reference_mesh, o->tweezers_force);
+    const mesh::Surface& s = in.surface;
+    core::Energy energy(s.topology, params, in.reference, std::move(in.loads));
     if (o->threads > 0) energy.set_threads(o->threads);
     nlohmann::json j = energy_report(energy, s.x);
     j["mesh"] = o->mesh;

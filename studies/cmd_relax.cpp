@@ -9,6 +9,7 @@
 #include "mesh/io.hpp"
 #include "studies/cli_params.hpp"
 #include "studies/commands.hpp"
+#include "studies/network.hpp"
 #include "studies/relax.hpp"
 
 namespace erythro::studies {
@@ -29,12 +30,7 @@ Action add_relax_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--solver", o->solver, "newton (CHOLMOD) or lbfgs (NLopt) [newton]")
       ->check(CLI::IsMember({"newton", "lbfgs"}));
-  cmd->add_option("--reference-mesh", o->reference_mesh,
-                  "geometry that sets the desired area and volume and the per-link reference "
-                  "[the mesh itself]");
-  cmd->add_option("--tweezers-force", o->tweezers_force,
-                  "total optical-tweezers force F (pN) on the 5% of vertices at largest and "
-                  "smallest x [0]");
+  add_network_input_options(*cmd, o->reference_mesh, o->tweezers_force);
   auto& tol = o->settings.tolerances;
   cmd->add_option("--residual", tol.residual_rms_pN,
                   "converged when the RMS vertex force is at most this (pN) [1e-6]")
@@ -58,18 +54,9 @@ Action add_relax_command(CLI::App& app) {
   o->flags.add_to(*cmd);
   return [o] {
     const core::Parameters params = o->flags.resolve();
-    mesh::Surface s = mesh::read_surface(o->mesh);
-    mesh::Points reference = s.x;
-    if (!o->reference_mesh.empty()) {
-      const mesh::Surface r = mesh::read_surface(o->reference_mesh);
-      if (r.topology.triangles() != s.topology.triangles())
-        throw Error(o->reference_mesh + ": the reference mesh must have the same triangles as " +
-                    o->mesh);
-      reference = r.x;
-    }
-    std::vector<core::PointLoad> loads;
-    if (o->tweezers_force != 0) loads = core::tweezers_loads(s.x, o->tweezers_force);
-    const core::Energy energy(s.topology, params, reference, std::move(loads));
+    NetworkInput in = read_network(o->mesh, o->reference_mesh, o->tweezers_force);
+    mesh::Surface& s = in.surface;
+    const core::Energy energy(s.topology, params, in.reference, std::move(in.loads));
     if (!energy.evaluate(s.x).feasible)
       throw Error(o->mesh + ": the start is outside the energy's domain: " +
                   core::describe_infeasibility(energy, s.x));

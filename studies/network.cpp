@@ -5,6 +5,7 @@
 
 #include "mesh/error.hpp"
 #include "mesh/generators.hpp"
+#include "mesh/io.hpp"
 
 namespace erythro::studies {
 
@@ -25,6 +26,20 @@ double mean_link_length(const mesh::Surface& s) {
   double sum = 0;
   for (const auto& l : s.topology.links()) sum += (s.x.col(l[0]) - s.x.col(l[1])).norm();
   return sum / s.topology.num_links();
+}
+
+NetworkInput read_network(const std::string& mesh, const std::string& reference_mesh,
+                          double tweezers_force) {
+  NetworkInput in{mesh::read_surface(mesh), {}, {}};
+  in.reference = in.surface.x;
+  if (!reference_mesh.empty()) {
+    const mesh::Surface r = mesh::read_surface(reference_mesh);
+    if (r.topology.triangles() != in.surface.topology.triangles())
+      throw Error(reference_mesh + ": the reference mesh must have the same triangles as " + mesh);
+    in.reference = r.x;
+  }
+  if (tweezers_force != 0) in.loads = core::tweezers_loads(in.surface.x, tweezers_force);
+  return in;
 }
 
 }  // namespace erythro::studies

@@ -2,6 +2,10 @@
 // The networks the studies start from.
 #include <cstdint>
 
+#include <string>
+#include <vector>
+
+#include "core/energy.hpp"
 #include "mesh/surface.hpp"
 
 namespace erythro::studies {
@@ -17,5 +21,16 @@ mesh::Surface paper_network(uint64_t seed = 1);
 mesh::Surface sphere_network(int level, int vertices, uint64_t seed = 1);
 
 double mean_link_length(const mesh::Surface& s);
+
+// A network read from a file, as `erythro energy` and `erythro relax` take it: the surface, the
+// reference geometry (the surface itself, or `reference_mesh` with the same triangles) and the
+// tweezers load of `tweezers_force` pN (none if 0).
+struct NetworkInput {
+  mesh::Surface surface;
+  mesh::Points reference;
+  std::vector<core::PointLoad> loads;
+};
+NetworkInput read_network(const std::string& mesh, const std::string& reference_mesh,
+                          double tweezers_force);
 
 }  // namespace erythro::studies

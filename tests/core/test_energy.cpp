@@ -11,8 +11,11 @@
 #include "core/units.hpp"
 #include "mesh/error.hpp"
 #include "mesh/generators.hpp"
+#include "tests/core/networks.hpp"
 
 using namespace erythro;
+using test_support::mean_link_length;
+using test_support::perturbed;
 using core::Energy;
 using core::Parameters;
 using core::Term;
@@ -22,19 +25,7 @@ namespace {
 // A sphere of the paper's area (R = 3.27 um) whose mean link is near L0 = 75 nm needs ~28,000
 // vertices; the tests use coarser networks with L0 set to their mean link length so that the
 // WLC works in its physiological range (x = L/Lmax ~ 0.3).
-double mean_link_length(const mesh::Surface& s) {
-  double sum = 0;
-  for (const auto& l : s.topology.links()) sum += (s.x.col(l[0]) - s.x.col(l[1])).norm();
-  return sum / s.topology.num_links();
-}
 
-mesh::Points perturbed(const mesh::Points& x, double amplitude, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-amplitude, amplitude);
-  mesh::Points y = x;
-  for (int i = 0; i < y.size(); ++i) y.data()[i] += u(rng);
-  return y;
-}
 
 struct Case {
   const char* name;

@@ -8,8 +8,11 @@
 
 #include "core/energy.hpp"
 #include "mesh/generators.hpp"
+#include "tests/core/networks.hpp"
 
 using namespace erythro;
+using test_support::mean_link_length;
+using test_support::perturbed;
 using core::Energy;
 using core::Hessian;
 using core::HessianKind;
@@ -21,19 +24,7 @@ mesh::Surface network() {
   return mesh::decimate(mesh::icosphere(3, 1000.0), 400, 11);
 }
 
-double mean_link(const mesh::Surface& s) {
-  double sum = 0;
-  for (const auto& l : s.topology.links()) sum += (s.x.col(l[0]) - s.x.col(l[1])).norm();
-  return sum / s.topology.num_links();
-}
 
-mesh::Points perturbed(const mesh::Points& x, double amplitude, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-amplitude, amplitude);
-  mesh::Points y = x;
-  for (int i = 0; i < y.size(); ++i) y.data()[i] += u(rng);
-  return y;
-}
 
 Eigen::VectorXd gradient(const Energy& e, const mesh::Points& x) {
   mesh::Points g;
@@ -108,7 +99,7 @@ std::vector<Scene> scenes(double L0) {
 
 TEST(Hessian, ProductsMatchFiniteDifferencesOfTheGradient) {
   const mesh::Surface s = network();
-  const double L0 = mean_link(s);
+  const double L0 = mean_link_length(s);
   const mesh::Points x = perturbed(s.x, 0.08 * L0, 3);
   for (const Scene& sc : scenes(L0)) {
     std::vector<core::PointLoad> loads;
@@ -122,7 +113,7 @@ TEST(Hessian, ProductsMatchFiniteDifferencesOfTheGradient) {
 
 TEST(Hessian, IsSymmetricAndTheConvexKindIsPositiveSemidefinite) {
   const mesh::Surface s = mesh::decimate(mesh::icosphere(2, 500.0), 100, 2);
-  const double L0 = mean_link(s);
+  const double L0 = mean_link_length(s);
   const mesh::Points x = perturbed(s.x, 0.1 * L0, 9);
   for (const Scene& sc : scenes(L0)) {
     const Energy e(s.topology, sc.p, s.x);
@@ -140,7 +131,7 @@ TEST(Hessian, IsSymmetricAndTheConvexKindIsPositiveSemidefinite) {
 
 TEST(Hessian, TranslationsAreNullModes) {
   const mesh::Surface s = network();
-  const double L0 = mean_link(s);
+  const double L0 = mean_link_length(s);
   const mesh::Points x = perturbed(s.x, 0.05 * L0, 4);
   Parameters p;
   p.L0_nm = L0;
@@ -163,7 +154,7 @@ TEST(Hessian, TranslationsAreNullModes) {
 TEST(Hessian, OutsideTheDomainIsReported) {
   const mesh::Surface s = network();
   Parameters p;
-  p.L0_nm = mean_link(s);
+  p.L0_nm = mean_link_length(s);
   const Energy e(s.topology, p, s.x);
   mesh::Points x = s.x;
   x.col(0) *= 3;  // links of vertex 0 beyond Lmax

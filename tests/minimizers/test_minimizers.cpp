@@ -9,6 +9,7 @@
 #include "mesh/generators.hpp"
 #include "minimizers/lbfgs.hpp"
 #include "minimizers/newton.hpp"
+#include "tests/core/networks.hpp"
 
 using namespace erythro;
 using minimizers::EnergyProblem;
@@ -25,13 +26,8 @@ struct Scene {
 Scene small_scene(uint64_t seed) {
   Scene sc;
   sc.s = mesh::decimate(mesh::icosphere(3, 1000.0), 150, seed);
-  double sum = 0;
-  for (const auto& l : sc.s.topology.links()) sum += (sc.s.x.col(l[0]) - sc.s.x.col(l[1])).norm();
-  sc.p = core::Parameters::tweezers().coarse_grained(sum / sc.s.topology.num_links());
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-0.05 * sc.p.L0_nm, 0.05 * sc.p.L0_nm);
-  sc.start = sc.s.x;
-  for (int i = 0; i < sc.start.size(); ++i) sc.start.data()[i] += u(rng);
+  sc.p = core::Parameters::tweezers().coarse_grained(test_support::mean_link_length(sc.s));
+  sc.start = test_support::perturbed(sc.s.x, 0.05 * sc.p.L0_nm, seed);
   return sc;
 }
 
