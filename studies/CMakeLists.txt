@@ -6,9 +6,10 @@ add_library(erythro_studies
   report.cpp
   sphere_bending.cpp)
 target_include_directories(erythro_studies PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(erythro_studies PUBLIC erythro_minimizers nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(erythro_studies PUBLIC erythro_minimizers nlohmann_json::nlohmann_json CLI11::CLI11
+  PRIVATE OpenMP::OpenMP_CXX)
 
 add_executable(erythro main.cpp cmd_demo.cpp cmd_energy.cpp cmd_mesh.cpp cmd_moduli.cpp
   cmd_sphere_bending.cpp cmd_relax.cpp cmd_fig4.cpp)
-target_link_libraries(erythro PRIVATE erythro_studies)
+target_link_libraries(erythro PRIVATE erythro_studies OpenMP::OpenMP_CXX)
 set_target_properties(erythro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
