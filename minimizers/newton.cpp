@@ -257,11 +257,13 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
     }
     // A full step that the energy would have let go further (the 1/A and 1/(1 - x) walls of
     // Eqs. 7 and 9 make Newton steps short near slivers): try twice as far, keep the lower.
-    if (accepted && alpha == 1.0 && amax > 2.0) {
+    // Only where the energy tells the steps apart, not at rounding level.
+    const double noise = 1e-12 * std::abs(f);
+    if (accepted && alpha == 1.0 && amax > 2.0 && fn < f - noise) {
       Eigen::VectorXd x2 = x + 2.0 * d, g2;
       const double f2 = problem.value(x2, &g2);
       ++r.evaluations;
-      if (f2 < fn) {
+      if (f2 < fn - noise) {
         xn.swap(x2);
         gn.swap(g2);
         fn = f2;
