@@ -10,6 +10,6 @@ target_link_libraries(erythro_studies PUBLIC erythro_minimizers nlohmann_json::n
   PRIVATE OpenMP::OpenMP_CXX)
 
 add_executable(erythro main.cpp cmd_demo.cpp cmd_energy.cpp cmd_mesh.cpp cmd_moduli.cpp
-  cmd_sphere_bending.cpp cmd_relax.cpp cmd_fig4.cpp)
+  cmd_sphere_bending.cpp cmd_relax.cpp cmd_fig4.cpp cmd_stretch.cpp)
 target_link_libraries(erythro PRIVATE erythro_studies OpenMP::OpenMP_CXX)
 set_target_properties(erythro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

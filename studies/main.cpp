@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   add(erythro::studies::add_sphere_bending_command(app));
   add(erythro::studies::add_relax_command(app));
   add(erythro::studies::add_fig4_command(app));
+  add(erythro::studies::add_stretch_command(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -659,3 +659,38 @@ TEST_F(Cli, Fig4ReportsBothBendingModels) {
   }
   EXPECT_TRUE(j["eq4_vs_eq15"].contains("max_vertex_distance_nm"));
 }
+
+TEST_F(Cli, StretchWritesOneRowPerLoadStepAndStretchesAlongX) {
+  make_level3("sphere.ply");
+  const Result r = run({"stretch", file("sphere.ply"), "--out", file("st"), "--L0", "540",
+                        "--steps", "2", "--force-max", "20", "--snapshots", "20", "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string csv = read_text(file("st/tweezers.csv"));
+  std::istringstream lines(csv);
+  std::string header, row;
+  std::getline(lines, header);
+  for (const char* col : {"force_pN", "axial_um", "transverse_um", "residual_rms_pN",
+                          "iterations", "wall_s"})
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  std::vector<double> axial, transverse;
+  while (std::getline(lines, row)) {
+    std::vector<std::string> f;
+    std::stringstream ss(row);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    ASSERT_EQ(f.size(), 10u) << row;
+    axial.push_back(std::stod(f[2]));
+    transverse.push_back(std::stod(f[3]));
+    EXPECT_EQ(f[9], "residual") << row;
+  }
+  ASSERT_EQ(axial.size(), 3u);  // F = 0, 10, 20
+  // Unloaded: a sphere of R = 3.27 um (diameters 6.54 um); loaded: longer along x, thinner across.
+  EXPECT_NEAR(axial[0], 6.54, 0.05);
+  EXPECT_NEAR(transverse[0], 6.54, 0.05);
+  EXPECT_GT(axial[1], axial[0]);
+  EXPECT_GT(axial[2], axial[1]);
+  EXPECT_LT(transverse[2], transverse[0]);
+  EXPECT_TRUE(fs::exists(file("st/stretch_20pN.vtp")));
+  const json j = json::parse(read_text(file("st/tweezers.json")));
+  EXPECT_EQ(j["steps"].size(), 3u);
+  EXPECT_NEAR(j["steps"][2]["force_pN"].get<double>(), 20.0, 1e-12);
+}
