@@ -1,6 +1,7 @@
 # erythro::studies: the paper's studies as library code, and the `erythro` program.
 add_library(erythro_studies
   cli_params.cpp
+  experiment.cpp
   network.cpp
   relax.cpp
   report.cpp

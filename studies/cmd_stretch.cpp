@@ -12,6 +12,7 @@
 #include "mesh/io.hpp"
 #include "studies/cli_params.hpp"
 #include "studies/commands.hpp"
+#include "studies/experiment.hpp"
 #include "studies/network.hpp"
 #include "studies/relax.hpp"
 
@@ -41,7 +42,7 @@ Diameters diameters(const mesh::Points& x, const std::vector<core::PointLoad>& l
 
 Action add_stretch_command(CLI::App& app) {
   struct Options {
-    std::string mesh, reference_mesh, out, solver = "newton";
+    std::string mesh, reference_mesh, out, solver = "newton", experiment;
     double force_max = 200, residual = 1e-4;
     int steps = 10;
     std::vector<double> snapshots;
@@ -68,10 +69,17 @@ Action add_stretch_command(CLI::App& app) {
   cmd->add_option("--reference-mesh", o->reference_mesh,
                   "geometry that sets the desired area and volume and the per-link reference "
                   "[the mesh itself]");
+  cmd->add_option("--experiment", o->experiment,
+                  "tweezers data to compare with (CSV: force_pN, axial_um, axial_err_um, "
+                  "transverse_um, transverse_err_um; e.g. studies/data/mills2004_tweezers.csv); "
+                  "writes DIR/experiment.csv [none]");
   cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
   o->flags.add_to(*cmd);
   return [o] {
     const core::Parameters params = o->flags.resolve();
+    // Read first: a bad file fails before any computation.
+    const std::vector<TweezersPoint> experiment =
+        o->experiment.empty() ? std::vector<TweezersPoint>{} : read_tweezers_csv(o->experiment);
     NetworkInput in = read_network(o->mesh, o->reference_mesh, 0.0);
     mesh::Surface& s = in.surface;
     // The loaded vertices are chosen once, at the start (the 5% at each end along x).
@@ -93,6 +101,7 @@ Action add_stretch_command(CLI::App& app) {
            "iterations,wall_s,stop_reason\n";
     nlohmann::json steps = nlohmann::json::array();
     bool all_converged = true;
+    std::vector<TweezersPoint> curve;
     for (int k = 0; k <= o->steps; ++k) {
       const double F = o->force_max * k / o->steps;
       std::vector<core::PointLoad> loads = unit;
@@ -101,6 +110,7 @@ Action add_stretch_command(CLI::App& app) {
       const minimizers::Report r = relax(energy, s.x, settings, &newton);
       all_converged = all_converged && minimizers::converged(r.stop);
       const Diameters d = diameters(s.x, unit);  // N+ and N- by the sign of the unit load
+      curve.push_back({F, d.axial_um, 0.0, d.transverse_um, 0.0});
       char line[512];
       std::snprintf(line, sizeof line, "%d,%.10g,%.10g,%.10g,%.12g,%.6g,%.6g,%d,%.6g,%s\n", k, F,
                     d.axial_um, d.transverse_um, r.energy, r.residual_rms_pN, r.residual_max_pN,
@@ -133,6 +143,41 @@ Action add_stretch_command(CLI::App& app) {
                           {"parameters", to_json(params)},
                           {"loaded_vertices_per_end", unit.size() / 2},
                           {"steps", steps}};
+    if (!experiment.empty()) {
+      // Model against experiment at each experimental force inside the ramp.
+      const std::vector<Comparison> cmp = compare(curve, experiment);
+      std::ostringstream ec;
+      ec << "force_pN,axial_exp_um,axial_err_um,axial_model_um,axial_diff_um,transverse_exp_um,"
+            "transverse_err_um,transverse_model_um,transverse_diff_um\n";
+      double sa = 0, st = 0;
+      nlohmann::json points = nlohmann::json::array();
+      std::fprintf(stderr, "stretch: against %s\n  F (pN)   axial exp / model (um)     "
+                           "transverse exp / model (um)\n", o->experiment.c_str());
+      for (const Comparison& c : cmp) {
+        const TweezersPoint& e = c.experiment;
+        const double da = c.axial_model_um - e.axial_um, dt = c.transverse_model_um - e.transverse_um;
+        sa += da * da;
+        st += dt * dt;
+        char line[400];
+        std::snprintf(line, sizeof line, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n",
+                      e.force_pN, e.axial_um, e.axial_err_um, c.axial_model_um, da,
+                      e.transverse_um, e.transverse_err_um, c.transverse_model_um, dt);
+        ec << line;
+        std::fprintf(stderr, "  %6.1f   %5.2f +- %4.2f / %5.2f      %5.2f +- %4.2f / %5.2f\n",
+                     e.force_pN, e.axial_um, e.axial_err_um, c.axial_model_um, e.transverse_um,
+                     e.transverse_err_um, c.transverse_model_um);
+        points.push_back({{"force_pN", e.force_pN},
+                          {"axial_diff_um", da},
+                          {"transverse_diff_um", dt}});
+      }
+      const double n = std::max<double>(1, cmp.size());
+      out["experiment"] = {{"file", o->experiment},
+                           {"compared_points", cmp.size()},
+                           {"rms_axial_diff_um", std::sqrt(sa / n)},
+                           {"rms_transverse_diff_um", std::sqrt(st / n)},
+                           {"points", points}};
+      write_atomically(dir + "experiment.csv", [&](std::ostream& os) { os << ec.str(); });
+    }
     write_atomically(dir + "tweezers.json", [&](std::ostream& os) { os << out.dump(2) << '\n'; });
     std::fprintf(stderr, "stretch: wrote %stweezers.csv and tweezers.json\n", dir.c_str());
     return all_converged ? 0 : 4;

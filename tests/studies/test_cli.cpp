@@ -662,8 +662,11 @@ TEST_F(Cli, Fig4ReportsBothBendingModels) {
 
 TEST_F(Cli, StretchWritesOneRowPerLoadStepAndStretchesAlongX) {
   make_level3("sphere.ply");
+  const std::string mills = std::string(ERYTHRO_SOURCE_DIR) + "/studies/data/mills2004_tweezers.csv";
+  // p = 5 nm: a network stiff enough that 20 pN stretches it by a few micrometres.
   const Result r = run({"stretch", file("sphere.ply"), "--out", file("st"), "--L0", "540",
-                        "--steps", "2", "--force-max", "20", "--snapshots", "20", "--quiet"});
+                        "--p", "5", "--steps", "2", "--force-max", "20", "--snapshots", "20",
+                        "--quiet", "--experiment", mills});
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string csv = read_text(file("st/tweezers.csv"));
   std::istringstream lines(csv);
@@ -683,9 +686,10 @@ TEST_F(Cli, StretchWritesOneRowPerLoadStepAndStretchesAlongX) {
     EXPECT_EQ(f[9], "residual") << row;
   }
   ASSERT_EQ(axial.size(), 3u);  // F = 0, 10, 20
-  // Unloaded: a sphere of R = 3.27 um (diameters 6.54 um); loaded: longer along x, thinner across.
-  EXPECT_NEAR(axial[0], 6.54, 0.05);
-  EXPECT_NEAR(transverse[0], 6.54, 0.05);
+  // Unloaded: about the sphere of R = 3.27 um (relaxed, a little larger); loaded: longer along x,
+  // thinner across.
+  EXPECT_NEAR(axial[0], 6.54, 0.1);
+  EXPECT_NEAR(transverse[0], 6.54, 0.1);
   EXPECT_GT(axial[1], axial[0]);
   EXPECT_GT(axial[2], axial[1]);
   EXPECT_LT(transverse[2], transverse[0]);
@@ -693,4 +697,18 @@ TEST_F(Cli, StretchWritesOneRowPerLoadStepAndStretchesAlongX) {
   const json j = json::parse(read_text(file("st/tweezers.json")));
   EXPECT_EQ(j["steps"].size(), 3u);
   EXPECT_NEAR(j["steps"][2]["force_pN"].get<double>(), 20.0, 1e-12);
+  // The experiment's points inside 0-20 pN: 0, 16.5 and 19.7 pN.
+  EXPECT_EQ(j["experiment"]["compared_points"], 3);
+  const std::string e = read_text(file("st/experiment.csv"));
+  EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 4) << e;
+  EXPECT_NE(e.find("16.5,9.2,0.82,"), std::string::npos) << e;
+}
+
+TEST_F(Cli, StretchRejectsABadExperimentFileBeforeComputing) {
+  make_level3("sphere.ply");
+  std::ofstream(file("bad.csv")) << "force_pN,axial_um\n1,2\n";
+  const Result r = run_failing({"stretch", file("sphere.ply"), "--out", file("st"), "--L0", "540",
+                                "--experiment", file("bad.csv")});
+  EXPECT_NE(r.err.find("bad.csv:1: the header has no column 'axial_err_um'"), std::string::npos)
+      << r.err;
 }
