@@ -29,12 +29,14 @@ int main(int argc, char** argv) {
   if (which == "all" || which == "2562") nets.push_back({"icosphere 2,562", mesh::icosphere(4, R)});
   if (which == "all" || which == "10242")
     nets.push_back({"icosphere 10,242", mesh::reorder_for_locality(mesh::icosphere(5, R))});
-  if (which == "all" || which == "28673") nets.push_back({"decimated 28,673", studies::paper_network(1)});
+  if (which == "all" || which == "28673")
+    nets.push_back({"decimated 28,673", studies::paper_network(1)});
   if (which == "all" || which == "40962")
     nets.push_back({"icosphere 40,962", mesh::reorder_for_locality(mesh::icosphere(6, R))});
-  std::printf("| network | solver | iterations | evaluations | factorizations | PCG | wall s | "
-              "assembly | factorization | solves | line search | residual pN | energy pN nm |\n"
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| network | solver | iterations | evaluations | factorizations | PCG | wall s | "
+      "assembly | factorization | solves | line search | residual pN | energy pN nm |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Net& n : nets) {
     core::Parameters p = core::Parameters::tweezers();
     const double L0 = studies::mean_link_length(n.s);
@@ -57,11 +59,12 @@ int main(int argc, char** argv) {
         o.tolerances.max_wall_s = lbfgs_limit;
         r = minimizers::lbfgs(problem, x, o);
       }
-      std::printf("| %s | %s | %d | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2e (%s) | "
-                  "%.10e |\n",
-                  n.name.c_str(), solver, r.iterations, r.evaluations, r.factorizations,
-                  r.pcg_iterations, r.wall_s, r.time.assembly, r.time.factorization, r.time.solve,
-                  r.time.line_search, r.residual_rms_pN, minimizers::to_string(r.stop), r.energy);
+      std::printf(
+          "| %s | %s | %d | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2e (%s) | "
+          "%.10e |\n",
+          n.name.c_str(), solver, r.iterations, r.evaluations, r.factorizations, r.pcg_iterations,
+          r.wall_s, r.time.assembly, r.time.factorization, r.time.solve, r.time.line_search,
+          r.residual_rms_pN, minimizers::to_string(r.stop), r.energy);
       std::fflush(stdout);
     }
   }

@@ -242,8 +242,7 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
       M12 m;
       if (!eq15) {
         m = (convex ? std::max(L.d2E, 0.0) : L.d2E) * L.gtheta * L.gtheta.transpose();
-        if (!convex)
-          m += L.dE * kernels::hinge_angle_hessian(X(h.a), X(h.b), X(h.c), X(h.d));
+        if (!convex) m += L.dE * kernels::hinge_angle_hessian(X(h.a), X(h.b), X(h.c), X(h.d));
       } else {
         // Local order a, b, c, d; alpha = (a, b, c), beta = (b, a, d).
         const Plaquette &qa = pl[h.alpha], &qb = pl[h.beta];

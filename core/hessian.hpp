@@ -40,9 +40,7 @@ class HessianPattern {
   // A sparse matrix with this pattern and zero values.
   Eigen::SparseMatrix<double> matrix() const;
   // Index in the value array of entry (r, s) of block (u, v), u <= v (r <= s if u == v).
-  int index(int u, int v, int r, int s) const {
-    return col_ptr_[3 * v + s] + 3 * rank(u, v) + r;
-  }
+  int index(int u, int v, int r, int s) const { return col_ptr_[3 * v + s] + 3 * rank(u, v) + r; }
 
  private:
   // Position of u among the pattern neighbours of v that are <= v (v itself is the last).

@@ -285,17 +285,20 @@ Surface map_equal_area(const Surface& sphere, const Eq14Surface& surface) {
   const int n = 20000;
   std::vector<double> cum(n + 1, 0.0);
   for (int i = 1; i <= n; ++i) {
-    const Eigen::Vector2d a = surface.meridian(kPi * (i - 1) / n), b = surface.meridian(kPi * i / n);
+    const Eigen::Vector2d a = surface.meridian(kPi * (i - 1) / n),
+                          b = surface.meridian(kPi * i / n);
     cum[i] = cum[i - 1] + kPi * (a.x() + b.x()) * (b - a).norm();  // 2 pi r ds
   }
   Surface out = sphere;
   for (int v = 0; v < sphere.x.cols(); ++v) {
     const Eigen::Vector3d p = sphere.x.col(v);
     const double len = p.norm();
-    if (!(len > 0)) throw Error("equal-area map: vertex " + std::to_string(v) + " is at the origin");
+    if (!(len > 0))
+      throw Error("equal-area map: vertex " + std::to_string(v) + " is at the origin");
     const double frac = 0.5 * (1.0 - std::clamp(p.y() / len, -1.0, 1.0));
     const double target = frac * cum[n];
-    const int i = std::clamp(int(std::upper_bound(cum.begin(), cum.end(), target) - cum.begin()), 1, n);
+    const int i =
+        std::clamp(int(std::upper_bound(cum.begin(), cum.end(), target) - cum.begin()), 1, n);
     const double w = cum[i] > cum[i - 1] ? (target - cum[i - 1]) / (cum[i] - cum[i - 1]) : 0.0;
     const Eigen::Vector2d m = surface.meridian(kPi * (i - 1 + w) / n);
     const double phi = std::atan2(p.z(), p.x());

@@ -20,8 +20,8 @@ struct State {
   const Problem* problem;
   const LbfgsOptions* options;
   Clock::time_point start;
-  Eigen::VectorXd x, g;              // scratch
-  Eigen::VectorXd best_x, best_g;    // lowest feasible energy seen
+  Eigen::VectorXd x, g;            // scratch
+  Eigen::VectorXd best_x, best_g;  // lowest feasible energy seen
   double best_f = std::numeric_limits<double>::infinity();
   int evaluations = 0, improvements = 0;
   bool converged = false;

@@ -282,8 +282,8 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
     lm = std::max(o.shift_floor, 0.1 * lm);
     if (o.progress) {
       const Residual rn = residual(g);
-      o.progress({r.iterations, f, rn.rms, rn.max, alpha, since(t_start),
-                  note, r.factorizations, r.pcg_iterations, lm});
+      o.progress({r.iterations, f, rn.rms, rn.max, alpha, since(t_start), note, r.factorizations,
+                  r.pcg_iterations, lm});
     }
     if (tol.energy_rel > 0 && std::abs(df) <= tol.energy_rel * std::abs(f))
       return finish(StopReason::energy_change, "converged: relative energy change below tolerance");

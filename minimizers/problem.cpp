@@ -66,8 +66,8 @@ double EnergyProblem::max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& 
       const Eigen::Vector3d de = d.segment<3>(3 * l[1]) - d.segment<3>(3 * l[0]);
       const double lmax = energy_.link_lmax(i);
       // |e + t de|^2 < Lmax^2.
-      t = std::min(t, first_positive_root(lmax * lmax - e.squaredNorm(), -2 * e.dot(de),
-                                          -de.squaredNorm()));
+      t = std::min(
+          t, first_positive_root(lmax * lmax - e.squaredNorm(), -2 * e.dot(de), -de.squaredNorm()));
     }
   }
 #pragma omp parallel for reduction(min : t) schedule(static)

@@ -23,7 +23,8 @@ class Problem {
   // The objective at x, and its gradient if asked; +inf outside the domain (gradient unset).
   virtual double value(const Eigen::VectorXd& x, Eigen::VectorXd* gradient) const = 0;
   // The Hessian at x; false outside the domain.
-  virtual bool hessian(const Eigen::VectorXd& x, core::Hessian& H, core::HessianKind kind) const = 0;
+  virtual bool hessian(const Eigen::VectorXd& x, core::Hessian& H,
+                       core::HessianKind kind) const = 0;
   // The largest t such that x + s d stays in the domain for every s in [0, t); +inf if the
   // whole ray does.
   virtual double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& d) const {

@@ -22,7 +22,7 @@ enum class StopReason {
   energy_change,  // the relative energy change is below tolerance
   max_iterations,
   time_limit,
-  line_search,     // no step along the search direction lowers the energy any more
+  line_search,  // no step along the search direction lowers the energy any more
   infeasible_start,
   solver_failure,  // the library reported an error
 };
@@ -50,7 +50,7 @@ struct Report {
 struct Progress {
   int iteration;
   double energy, residual_rms_pN, residual_max_pN, step, wall_s;
-  const char* note = "";  // e.g. which Hessian the Newton step used
+  const char* note = "";                       // e.g. which Hessian the Newton step used
   int factorizations = 0, pcg_iterations = 0;  // so far (Newton)
   double shift = 0;                            // relative Levenberg-Marquardt shift (Newton)
 };

@@ -55,8 +55,7 @@ void ParameterFlags::add_to(CLI::App& app, Scope scope) {
           ->group("Model parameters");
 }
 
-void add_network_input_options(CLI::App& app, std::string& reference_mesh,
-                               double& tweezers_force) {
+void add_network_input_options(CLI::App& app, std::string& reference_mesh, double& tweezers_force) {
   app.add_option("--reference-mesh", reference_mesh,
                  "geometry that sets the desired area and volume and the per-link reference "
                  "[the mesh itself]");

@@ -57,8 +57,9 @@ Action add_fig4_command(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "fig4", "Paper Fig. 4: a network on the analytic biconcave surface, relaxed with Eq. 4 and "
-              "with Eq. 15 bending; writes DIR/fig4.json and the relaxed meshes");
+      "fig4",
+      "Paper Fig. 4: a network on the analytic biconcave surface, relaxed with Eq. 4 and "
+      "with Eq. 15 bending; writes DIR/fig4.json and the relaxed meshes");
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--level", o->level,
                   "icosahedron level of the network before decimation [6: 40,962 vertices]")
@@ -87,8 +88,11 @@ Action add_fig4_command(CLI::App& app) {
     if (!o->flags.given("--reference")) base.reference = core::Reference::per_link;
     std::filesystem::create_directories(o->out);
     nlohmann::json j;
-    j["network"] = {{"level", o->level}, {"vertices", o->vertices}, {"seed", o->seed},
-                    {"mean_link_nm", L0}, {"reference", core::to_string(base.reference)}};
+    j["network"] = {{"level", o->level},
+                    {"vertices", o->vertices},
+                    {"seed", o->seed},
+                    {"mean_link_nm", L0},
+                    {"reference", core::to_string(base.reference)}};
     j["analytic"] = {{"diameter_um", 2 * biconcave.R * 1e-3},
                      {"thickness_um", 0.0},
                      {"center_thickness_um", 2 * biconcave.half_thickness(0) * 1e-3},
@@ -132,18 +136,19 @@ Action add_fig4_command(CLI::App& app) {
     const std::string text = j.dump(2);
     write_atomically(o->out + "/fig4.json", [&](std::ostream& os) { os << text << '\n'; });
     auto line = [&](const char* what, const nlohmann::json& c) {
-      std::printf("%-10s distance to Eq. 14: max %7.2f nm, mean %6.2f nm; diameter %.3f um, "
-                  "thickness %.3f um, centre %.3f um\n",
-                  what, c.value("distance_max_nm", 0.0), c.value("distance_mean_nm", 0.0),
-                  c["diameter_um"].get<double>(), c["thickness_um"].get<double>(),
-                  c["center_thickness_um"].get<double>());
+      std::printf(
+          "%-10s distance to Eq. 14: max %7.2f nm, mean %6.2f nm; diameter %.3f um, "
+          "thickness %.3f um, centre %.3f um\n",
+          what, c.value("distance_max_nm", 0.0), c.value("distance_mean_nm", 0.0),
+          c["diameter_um"].get<double>(), c["thickness_um"].get<double>(),
+          c["center_thickness_um"].get<double>());
     };
     line("analytic", j["analytic"]);
     line("start", j["start"]);
     line("eq4", j["eq4"]);
     line("eq15", j["eq15"]);
-    std::printf("eq4 vs eq15: max vertex distance %.3f nm, mean %.3f nm\nwrote %s/fig4.json\n", dmax,
-                dmean, o->out.c_str());
+    std::printf("eq4 vs eq15: max vertex distance %.3f nm, mean %.3f nm\nwrote %s/fig4.json\n",
+                dmax, dmean, o->out.c_str());
     return 0;
   };
 }

@@ -24,8 +24,9 @@ Action add_relax_command(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "relax", "Relax a network to its equilibrium shape (Newton or L-BFGS); writes the relaxed "
-               "mesh and DIR/summary.json");
+      "relax",
+      "Relax a network to its equilibrium shape (Newton or L-BFGS); writes the relaxed "
+      "mesh and DIR/summary.json");
   cmd->add_option("mesh", o->mesh, "network file (.off or .ply)")->required();
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--solver", o->solver, "newton (CHOLMOD) or lbfgs (NLopt) [newton]")
@@ -47,8 +48,7 @@ Action add_relax_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--time-limit", tol.max_wall_s, "wall-time limit (s) [none]")
       ->check(positive("--time-limit"));
-  cmd->add_option("--lbfgs-memory", o->settings.lbfgs_memory,
-                  "L-BFGS correction pairs kept [10]")
+  cmd->add_option("--lbfgs-memory", o->settings.lbfgs_memory, "L-BFGS correction pairs kept [10]")
       ->check(CLI::Range(1, 1000));
   cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
   o->flags.add_to(*cmd);

@@ -34,7 +34,8 @@ Diameters diameters(const mesh::Points& x, const std::vector<core::PointLoad>& l
   const Eigen::Vector3d c = x.rowwise().mean();
   double r2 = 0;
   for (int v = 0; v < x.cols(); ++v)
-    r2 = std::max(r2, (x(1, v) - c.y()) * (x(1, v) - c.y()) + (x(2, v) - c.z()) * (x(2, v) - c.z()));
+    r2 =
+        std::max(r2, (x(1, v) - c.y()) * (x(1, v) - c.y()) + (x(2, v) - c.z()) * (x(2, v) - c.z()));
   return {std::abs(xmax - xmin) * 1e-3, 2 * std::sqrt(r2) * 1e-3};
 }
 
@@ -51,8 +52,9 @@ Action add_stretch_command(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "stretch", "Optical-tweezers force ramp (paper Figs. 6-8) on a network: quasi-static "
-                 "equilibrium at each load step; writes DIR/tweezers.csv and tweezers.json");
+      "stretch",
+      "Optical-tweezers force ramp (paper Figs. 6-8) on a network: quasi-static "
+      "equilibrium at each load step; writes DIR/tweezers.csv and tweezers.json");
   cmd->add_option("mesh", o->mesh, "network file (.off or .ply), the unloaded cell")->required();
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--force-max", o->force_max, "largest total force F (pN) [200]")
@@ -132,12 +134,14 @@ Action add_stretch_command(CLI::App& app) {
           const mesh::Points force = -g;
           char name[64];
           std::snprintf(name, sizeof name, "stretch_%gpN.vtp", F);
-          mesh::write_vtp(dir + name, s, {{"force_pN", 3, {force.data(), force.data() + force.size()}}});
+          mesh::write_vtp(dir + name, s,
+                          {{"force_pN", 3, {force.data(), force.data() + force.size()}}});
         }
       if (!o->quiet)
-        std::fprintf(stderr, "stretch: F = %7.2f pN  axial %.4f um  transverse %.4f um  %s in %d steps, %.2f s\n",
-                     F, d.axial_um, d.transverse_um, minimizers::to_string(r.stop), r.iterations,
-                     r.wall_s);
+        std::fprintf(
+            stderr,
+            "stretch: F = %7.2f pN  axial %.4f um  transverse %.4f um  %s in %d steps, %.2f s\n", F,
+            d.axial_um, d.transverse_um, minimizers::to_string(r.stop), r.iterations, r.wall_s);
     }
     nlohmann::json out = {{"mesh", o->mesh},
                           {"parameters", to_json(params)},
@@ -151,24 +155,26 @@ Action add_stretch_command(CLI::App& app) {
             "transverse_err_um,transverse_model_um,transverse_diff_um\n";
       double sa = 0, st = 0;
       nlohmann::json points = nlohmann::json::array();
-      std::fprintf(stderr, "stretch: against %s\n  F (pN)   axial exp / model (um)     "
-                           "transverse exp / model (um)\n", o->experiment.c_str());
+      std::fprintf(stderr,
+                   "stretch: against %s\n  F (pN)   axial exp / model (um)     "
+                   "transverse exp / model (um)\n",
+                   o->experiment.c_str());
       for (const Comparison& c : cmp) {
         const TweezersPoint& e = c.experiment;
-        const double da = c.axial_model_um - e.axial_um, dt = c.transverse_model_um - e.transverse_um;
+        const double da = c.axial_model_um - e.axial_um,
+                     dt = c.transverse_model_um - e.transverse_um;
         sa += da * da;
         st += dt * dt;
         char line[400];
         std::snprintf(line, sizeof line, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n",
-                      e.force_pN, e.axial_um, e.axial_err_um, c.axial_model_um, da,
-                      e.transverse_um, e.transverse_err_um, c.transverse_model_um, dt);
+                      e.force_pN, e.axial_um, e.axial_err_um, c.axial_model_um, da, e.transverse_um,
+                      e.transverse_err_um, c.transverse_model_um, dt);
         ec << line;
         std::fprintf(stderr, "  %6.1f   %5.2f +- %4.2f / %5.2f      %5.2f +- %4.2f / %5.2f\n",
                      e.force_pN, e.axial_um, e.axial_err_um, c.axial_model_um, e.transverse_um,
                      e.transverse_err_um, c.transverse_model_um);
-        points.push_back({{"force_pN", e.force_pN},
-                          {"axial_diff_um", da},
-                          {"transverse_diff_um", dt}});
+        points.push_back(
+            {{"force_pN", e.force_pN}, {"axial_diff_um", da}, {"transverse_diff_um", dt}});
       }
       const double n = std::max<double>(1, cmp.size());
       out["experiment"] = {{"file", o->experiment},

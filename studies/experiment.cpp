@@ -30,13 +30,12 @@ std::vector<TweezersPoint> read_tweezers_csv(const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) throw Error(path + ": empty file, expected a CSV header");
   const std::vector<std::string> header = split(line);
-  const std::array<const char*, 5> names = {"force_pN", "axial_um", "axial_err_um",
-                                            "transverse_um", "transverse_err_um"};
+  const std::array<const char*, 5> names = {"force_pN", "axial_um", "axial_err_um", "transverse_um",
+                                            "transverse_err_um"};
   std::array<size_t, 5> col{};
   for (size_t k = 0; k < names.size(); ++k) {
     const auto it = std::find(header.begin(), header.end(), names[k]);
-    if (it == header.end())
-      throw Error(path + ":1: the header has no column '" + names[k] + "'");
+    if (it == header.end()) throw Error(path + ":1: the header has no column '" + names[k] + "'");
     col[k] = static_cast<size_t>(it - header.begin());
   }
   std::vector<TweezersPoint> points;

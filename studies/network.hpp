@@ -1,7 +1,6 @@
 #pragma once
 // The networks the studies start from.
 #include <cstdint>
-
 #include <string>
 #include <vector>
 

@@ -3,8 +3,8 @@
 #include <Eigen/Eigenvalues>
 #include <cstdio>
 
-#include "minimizers/lbfgs.hpp"
 #include "mesh/error.hpp"
+#include "minimizers/lbfgs.hpp"
 #include "studies/report.hpp"
 
 namespace erythro::studies {
@@ -68,7 +68,8 @@ ShapeMetrics shape_metrics(const mesh::Points& x) {
   const double r_center = 0.1 * 0.5 * m.diameter_um * 1e3;
   double lo = 1e300, hi = -1e300;
   for (int i = 0; i < n; ++i)
-    if ((d.col(i) - h[i] * axis).norm() <= r_center) lo = std::min(lo, h[i]), hi = std::max(hi, h[i]);
+    if ((d.col(i) - h[i] * axis).norm() <= r_center)
+      lo = std::min(lo, h[i]), hi = std::max(hi, h[i]);
   m.center_thickness_um = hi >= lo ? (hi - lo) * 1e-3 : 0.0;
   return m;
 }

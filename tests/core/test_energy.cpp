@@ -14,18 +14,17 @@
 #include "tests/core/networks.hpp"
 
 using namespace erythro;
-using test_support::mean_link_length;
-using test_support::perturbed;
 using core::Energy;
 using core::Parameters;
 using core::Term;
+using test_support::mean_link_length;
+using test_support::perturbed;
 
 namespace {
 
 // A sphere of the paper's area (R = 3.27 um) whose mean link is near L0 = 75 nm needs ~28,000
 // vertices; the tests use coarser networks with L0 set to their mean link length so that the
 // WLC works in its physiological range (x = L/Lmax ~ 0.3).
-
 
 struct Case {
   const char* name;

@@ -11,20 +11,18 @@
 #include "tests/core/networks.hpp"
 
 using namespace erythro;
-using test_support::mean_link_length;
-using test_support::perturbed;
 using core::Energy;
 using core::Hessian;
 using core::HessianKind;
 using core::Parameters;
+using test_support::mean_link_length;
+using test_support::perturbed;
 
 namespace {
 
 mesh::Surface network() {
   return mesh::decimate(mesh::icosphere(3, 1000.0), 400, 11);
 }
-
-
 
 Eigen::VectorXd gradient(const Energy& e, const mesh::Points& x) {
   mesh::Points g;
@@ -33,7 +31,8 @@ Eigen::VectorXd gradient(const Energy& e, const mesh::Points& x) {
 }
 
 // Relative error of H v against (g(x + h v) - g(x - h v)) / 2h for random directions v.
-double product_error(const Energy& e, const mesh::Points& x, HessianKind kind = HessianKind::exact) {
+double product_error(const Energy& e, const mesh::Points& x,
+                     HessianKind kind = HessianKind::exact) {
   Hessian H;
   EXPECT_TRUE(e.hessian(x, H, kind));
   std::mt19937_64 rng(5);
@@ -124,7 +123,8 @@ TEST(Hessian, IsSymmetricAndTheConvexKindIsPositiveSemidefinite) {
     Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(D.rows(), -1, 1);
     EXPECT_LT((D * v - H.apply(v)).norm(), 1e-12 * (D * v).norm() + 1e-300) << sc.name;
     ASSERT_TRUE(e.hessian(x, H, HessianKind::convex));
-    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H.dense()).eigenvalues();
+    const Eigen::VectorXd ev =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H.dense()).eigenvalues();
     EXPECT_GE(ev.minCoeff(), -1e-10 * ev.cwiseAbs().maxCoeff()) << sc.name;
   }
 }

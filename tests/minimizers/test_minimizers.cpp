@@ -36,7 +36,8 @@ Scene small_scene(uint64_t seed) {
 double aligned_distance(const mesh::Points& a, const mesh::Points& b) {
   const Eigen::Vector3d ca = a.rowwise().mean(), cb = b.rowwise().mean();
   const mesh::Points A = a.colwise() - ca, B = b.colwise() - cb;
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(B * A.transpose(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(B * A.transpose(),
+                                        Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d R = svd.matrixV() * svd.matrixU().transpose();
   if (R.determinant() < 0) {
     Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
@@ -62,8 +63,8 @@ TEST(MaxStep, StopsAtLmaxAndBeforeAFoldedPlaquette) {
   double longest = 0;
   for (int i = 0; i < sc.s.topology.num_links(); ++i) {
     const auto& l = sc.s.topology.links()[i];
-    longest = std::max(longest, (xt.segment<3>(3 * l[0]) - xt.segment<3>(3 * l[1])).norm() /
-                                    e.link_lmax(i));
+    longest = std::max(longest,
+                       (xt.segment<3>(3 * l[0]) - xt.segment<3>(3 * l[1])).norm() / e.link_lmax(i));
   }
   EXPECT_NEAR(longest, 1.0, 1e-9);
   EXPECT_TRUE(std::isfinite(problem.value(x + 0.999 * t * d, nullptr)));

@@ -646,7 +646,8 @@ TEST_F(Cli, RelaxThatDoesNotConvergeSaysSoAndExitsFour) {
 }
 
 TEST_F(Cli, Fig4ReportsBothBendingModels) {
-  const Result r = run({"fig4", "--level", "3", "--vertices", "560", "--out", file("f4"), "--quiet"});
+  const Result r =
+      run({"fig4", "--level", "3", "--vertices", "560", "--out", file("f4"), "--quiet"});
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = json::parse(read_text(file("f4/fig4.json")));
   EXPECT_NEAR(j["analytic"]["diameter_um"].get<double>(), 7.82, 1e-9);
@@ -662,18 +663,19 @@ TEST_F(Cli, Fig4ReportsBothBendingModels) {
 
 TEST_F(Cli, StretchWritesOneRowPerLoadStepAndStretchesAlongX) {
   make_level3("sphere.ply");
-  const std::string mills = std::string(ERYTHRO_SOURCE_DIR) + "/studies/data/mills2004_tweezers.csv";
+  const std::string mills =
+      std::string(ERYTHRO_SOURCE_DIR) + "/studies/data/mills2004_tweezers.csv";
   // p = 5 nm: a network stiff enough that 20 pN stretches it by a few micrometres.
-  const Result r = run({"stretch", file("sphere.ply"), "--out", file("st"), "--L0", "540",
-                        "--p", "5", "--steps", "2", "--force-max", "20", "--snapshots", "20",
-                        "--quiet", "--experiment", mills});
+  const Result r =
+      run({"stretch", file("sphere.ply"), "--out", file("st"), "--L0", "540", "--p", "5", "--steps",
+           "2", "--force-max", "20", "--snapshots", "20", "--quiet", "--experiment", mills});
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string csv = read_text(file("st/tweezers.csv"));
   std::istringstream lines(csv);
   std::string header, row;
   std::getline(lines, header);
-  for (const char* col : {"force_pN", "axial_um", "transverse_um", "residual_rms_pN",
-                          "iterations", "wall_s"})
+  for (const char* col :
+       {"force_pN", "axial_um", "transverse_um", "residual_rms_pN", "iterations", "wall_s"})
     EXPECT_NE(header.find(col), std::string::npos) << col;
   std::vector<double> axial, transverse;
   while (std::getline(lines, row)) {
