@@ -55,10 +55,14 @@ void ParameterFlags::add_to(CLI::App& app, Scope scope) {
           ->group("Model parameters");
 }
 
-void add_network_input_options(CLI::App& app, std::string& reference_mesh, double& tweezers_force) {
+void add_reference_mesh_option(CLI::App& app, std::string& reference_mesh) {
   app.add_option("--reference-mesh", reference_mesh,
                  "geometry that sets the desired area and volume and the per-link reference "
                  "[the mesh itself]");
+}
+
+void add_network_input_options(CLI::App& app, std::string& reference_mesh, double& tweezers_force) {
+  add_reference_mesh_option(app, reference_mesh);
   app.add_option("--tweezers-force", tweezers_force,
                  "total optical-tweezers force F (pN) on the 5% of vertices at largest and "
                  "smallest x [0]");

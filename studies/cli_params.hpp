@@ -36,6 +36,8 @@ nlohmann::json to_json(const core::Parameters& p);
 
 // --reference-mesh and --tweezers-force, for the commands that read a network (read_network).
 void add_network_input_options(CLI::App& app, std::string& reference_mesh, double& tweezers_force);
+// --reference-mesh alone (for commands that set the load themselves).
+void add_reference_mesh_option(CLI::App& app, std::string& reference_mesh);
 
 // A CLI11 check that a number is finite and > 0, with a readable message ("out of range: must
 // be positive (<what>)"); CLI11's own PositiveNumber prints the largest double.

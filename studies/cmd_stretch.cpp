@@ -68,9 +68,7 @@ Action add_stretch_command(CLI::App& app) {
       ->check(CLI::IsMember({"newton", "lbfgs"}));
   cmd->add_option("--residual", o->residual, "RMS force residual per step (pN) [1e-4]")
       ->check(positive("--residual"));
-  cmd->add_option("--reference-mesh", o->reference_mesh,
-                  "geometry that sets the desired area and volume and the per-link reference "
-                  "[the mesh itself]");
+  add_reference_mesh_option(*cmd, o->reference_mesh);
   cmd->add_option("--experiment", o->experiment,
                   "tweezers data to compare with (CSV: force_pN, axial_um, axial_err_um, "
                   "transverse_um, transverse_err_um; e.g. studies/data/mills2004_tweezers.csv); "
