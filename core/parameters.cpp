@@ -17,8 +17,14 @@ Parameters Parameters::deflation() {
 
 Parameters Parameters::coarse_grained(double L0) const {
   Parameters c = *this;
-  c.p_nm = p_nm * L0_nm / L0;
+  const double s = L0 / L0_nm;
+  c.p_nm = p_nm / s;
   c.L0_nm = L0;
+  // Eqs. 2-3 divide by L0^2 and L0^3: the same constraint stiffness per area and per volume.
+  c.k_surface = k_surface * s * s;
+  c.k_volume = k_volume * s * s * s;
+  // The same spontaneous curvature: the angle between neighbouring plaquettes grows with L0.
+  c.theta0_deg = theta0_deg * s;
   return c;
 }
 

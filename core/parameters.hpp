@@ -41,7 +41,9 @@ struct Parameters {
   double lmax_nm() const { return lmax_ratio * L0_nm; }
   // The same membrane on a network of link length L0 (coarse-graining): Lmax/L0 fixed and
   // p L0 fixed keep the shear and area moduli (both scale as kBT/(p L0) at fixed L0/Lmax), and
-  // k_bend fixed keeps the bending modulus, which does not depend on L0 (docs/model.md).
+  // k_bend fixed keeps the bending modulus, which does not depend on L0 (docs/model.md). The
+  // constraint prefactors scale as L0^2 (k_surface) and L0^3 (k_volume), the normalizations of
+  // Eqs. 2-3, and theta0 as L0, keeping the spontaneous curvature.
   Parameters coarse_grained(double L0) const;
   // Throws erythro::Error naming the first out-of-range parameter.
   void validate() const;

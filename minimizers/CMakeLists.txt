@@ -3,7 +3,8 @@ add_library(erythro_minimizers
   problem.cpp
   solver.cpp
   newton.cpp
-  lbfgs.cpp)
+  lbfgs.cpp
+  stability.cpp)
 target_include_directories(erythro_minimizers PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(erythro_minimizers SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(erythro_minimizers PUBLIC erythro_core

@@ -12,6 +12,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev  # Delaunay triangulation on the sphere
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libspectra-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-matplotlib       # figures (scripts/plot.py)
 )
 
 missing=()

@@ -1,6 +1,7 @@
 #include "studies/cli_params.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "mesh/error.hpp"
 
@@ -36,10 +37,12 @@ const NumericFlag kNumericFlags[] = {
 
 void ParameterFlags::add_to(CLI::App& app, Scope scope) {
   const bool network = scope == Scope::network;
-  app.add_option("--preset", preset_,
-                 "paper parameter set: tweezers (Fig. 6) or deflation (Fig. 5)")
-      ->check(CLI::IsMember({"tweezers", "deflation"}))
-      ->group("Model parameters");
+  options_["--preset"] =
+      app.add_option("--preset", preset_,
+                     "paper parameter set: tweezers (Fig. 6) or deflation (Fig. 5) [" +
+                         default_preset_ + "]")
+          ->check(CLI::IsMember({"tweezers", "deflation"}))
+          ->group("Model parameters");
   for (const auto& f : kNumericFlags)
     if (network || !f.network_only)
       options_[f.flag] = app.add_option(f.flag, values_[f.flag], f.help)->group("Model parameters");
@@ -73,40 +76,77 @@ bool ParameterFlags::given(const std::string& flag) const {
   return it != options_.end() && it->second->count() > 0;
 }
 
-core::Parameters ParameterFlags::resolve() const {
-  core::Parameters p =
-      preset_ == "deflation" ? core::Parameters::deflation() : core::Parameters::tweezers();
+std::string ParameterFlags::scene_key(const std::string& flag) {
+  std::string k = flag.substr(2);
+  for (char& c : k)
+    if (c == '-') c = '_';
+  return "parameters." + k;
+}
+
+core::Parameters ParameterFlags::resolve(const Scene& scene) const {
+  // Each value: the flag if given, else the scene's [parameters] key, else the preset's.
   auto given = [&](const char* flag) {
     const auto it = options_.find(flag);
     return it != options_.end() && it->second->count() > 0;
   };
-  auto value = [&](const char* flag) { return values_.at(flag); };
+  // The scene is read even where a flag overrides it, so that its key counts as known.
+  auto text = [&](const char* flag, const std::string& from_flag) -> std::optional<std::string> {
+    const std::optional<std::string> from_scene = scene.string(scene_key(flag));
+    return given(flag) ? from_flag : from_scene;
+  };
+  auto value = [&](const char* flag) -> std::optional<double> {
+    if (!options_.count(flag)) return std::nullopt;  // not a flag of this command
+    const std::optional<double> from_scene = scene.number(scene_key(flag));
+    return given(flag) ? std::optional<double>(values_.at(flag)) : from_scene;
+  };
+  const std::string preset = text("--preset", preset_).value_or(default_preset_);
+  if (preset != "tweezers" && preset != "deflation")
+    throw Error(scene.path() + ": parameters.preset must be \"tweezers\" or \"deflation\", not \"" +
+                preset + "\"");
+  core::Parameters p =
+      preset == "deflation" ? core::Parameters::deflation() : core::Parameters::tweezers();
   // p scales with L0 in the paper's sets (p = 0.1 L0 or 0.075 L0): a new L0 alone keeps p/L0.
-  if (given("--L0")) {
+  if (auto v = value("--L0")) {
     const double ratio = p.p_nm / p.L0_nm;
-    p.L0_nm = value("--L0");
+    p.L0_nm = *v;
     p.p_nm = ratio * p.L0_nm;
   }
-  if (given("--lmax-ratio")) p.lmax_ratio = value("--lmax-ratio");
-  if (given("--p")) p.p_nm = value("--p");
-  if (given("--q")) p.q = value("--q");
-  if (given("--k-bend")) p.k_bend_kBT = value("--k-bend");
-  if (given("--theta0")) p.theta0_deg = value("--theta0");
-  if (given("--k-surface")) p.k_surface = value("--k-surface");
-  if (given("--k-volume")) p.k_volume = value("--k-volume");
-  if (given("--area")) p.area_desired_nm2 = value("--area");
-  if (given("--volume")) p.volume_desired_nm3 = value("--volume");
-  if (given("--scale-inplane")) p.scale_wlc = p.scale_plaquette = value("--scale-inplane");
-  if (given("--scale-wlc")) p.scale_wlc = value("--scale-wlc");
-  if (given("--scale-plaquette")) p.scale_plaquette = value("--scale-plaquette");
-  if (given("--scale-bending")) p.scale_bending = value("--scale-bending");
-  if (given("--scale-surface")) p.scale_surface = value("--scale-surface");
-  if (given("--scale-volume")) p.scale_volume = value("--scale-volume");
-  if (given("--bending"))
-    p.bending = bending_ == "eq15" ? core::BendingModel::eq15 : core::BendingModel::eq4;
-  if (given("--reference"))
-    p.reference = reference_ == "per_link" ? core::Reference::per_link : core::Reference::global;
-  p.validate();
+  if (auto v = value("--lmax-ratio")) p.lmax_ratio = *v;
+  if (auto v = value("--p")) p.p_nm = *v;
+  if (auto v = value("--q")) p.q = *v;
+  if (auto v = value("--k-bend")) p.k_bend_kBT = *v;
+  if (auto v = value("--theta0")) p.theta0_deg = *v;
+  if (auto v = value("--k-surface")) p.k_surface = *v;
+  if (auto v = value("--k-volume")) p.k_volume = *v;
+  if (auto v = value("--area")) p.area_desired_nm2 = *v;
+  if (auto v = value("--volume")) p.volume_desired_nm3 = *v;
+  if (auto v = value("--scale-inplane")) p.scale_wlc = p.scale_plaquette = *v;
+  if (auto v = value("--scale-wlc")) p.scale_wlc = *v;
+  if (auto v = value("--scale-plaquette")) p.scale_plaquette = *v;
+  if (auto v = value("--scale-bending")) p.scale_bending = *v;
+  if (auto v = value("--scale-surface")) p.scale_surface = *v;
+  if (auto v = value("--scale-volume")) p.scale_volume = *v;
+  if (options_.count("--bending"))
+    if (auto b = text("--bending", bending_)) {
+      if (*b != "eq4" && *b != "eq15")
+        throw Error(scene.path() + ": parameters.bending must be \"eq4\" or \"eq15\", not \"" + *b +
+                    "\"");
+      p.bending = *b == "eq15" ? core::BendingModel::eq15 : core::BendingModel::eq4;
+    }
+  if (options_.count("--reference"))
+    if (auto r = text("--reference", reference_)) {
+      if (*r != "global" && *r != "per_link")
+        throw Error(scene.path() +
+                    ": parameters.reference must be \"global\" or \"per_link\", not \"" + *r +
+                    "\"");
+      p.reference = *r == "per_link" ? core::Reference::per_link : core::Reference::global;
+    }
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    if (scene.empty()) throw;
+    throw Error(std::string(e.what()) + " (flags and " + scene.path() + ")");
+  }
   return p;
 }
 

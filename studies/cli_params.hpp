@@ -8,11 +8,15 @@
 #include <string>
 
 #include "core/parameters.hpp"
+#include "studies/scene.hpp"
 
 namespace erythro::studies {
 
 class ParameterFlags {
  public:
+  // `default_preset`: the preset when neither --preset nor the scene names one.
+  explicit ParameterFlags(std::string default_preset = "tweezers")
+      : default_preset_(std::move(default_preset)) {}
   // Which flags a command takes: the moduli of the flat lattice depend only on the in-plane and
   // bending parameters; commands that evaluate a closed network take all of them.
   enum class Scope { lattice, network };
@@ -21,13 +25,17 @@ class ParameterFlags {
   // --k-surface, --k-volume, --area, --volume, --scale-surface, --scale-volume, --bending and
   // --reference.
   void add_to(CLI::App& app, Scope scope = Scope::network);
-  // The preset with every explicitly given flag applied; validated (throws erythro::Error).
-  core::Parameters resolve() const;
+  // The preset with every explicitly given flag applied, and the scene's [parameters] keys
+  // (named as the flags: --k-bend is parameters.k_bend) for the flags not given; validated
+  // (throws erythro::Error).
+  core::Parameters resolve(const Scene& scene = Scene()) const;
+  // The scene key of a flag: "--k-bend" -> "parameters.k_bend".
+  static std::string scene_key(const std::string& flag);
   // Whether the flag (e.g. "--reference") was given on the command line.
   bool given(const std::string& flag) const;
 
  private:
-  std::string preset_ = "tweezers", bending_, reference_;
+  std::string default_preset_, preset_, bending_, reference_;
   std::map<std::string, double> values_;
   std::map<std::string, CLI::Option*> options_;
 };

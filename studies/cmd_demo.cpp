@@ -1,5 +1,5 @@
 // erythro demo: the paper's network, its energy by term and the homogenized moduli.
-// (The optical-tweezers study will take this command's place as the main job.)
+// (The main job, scripts/demo.sh, is the optical-tweezers study: erythro stretch.)
 #include <chrono>
 #include <filesystem>
 #include <iostream>

@@ -33,8 +33,9 @@ Fidelity distance_to(const mesh::Eq14Surface& surface, const mesh::Points& x) {
   return f;
 }
 
-nlohmann::json shape_json(const mesh::Eq14Surface& surface, const mesh::Points& x) {
-  const ShapeMetrics m = shape_metrics(x);
+nlohmann::json shape_json(const mesh::Eq14Surface& surface, const mesh::Topology& topology,
+                          const mesh::Points& x) {
+  const ShapeMetrics m = shape_metrics(topology, x);
   const Fidelity f = distance_to(surface, x);
   return {{"distance_max_nm", f.max_nm},
           {"distance_mean_nm", f.mean_nm},
@@ -103,7 +104,7 @@ Action add_fig4_command(CLI::App& app) {
     for (int i = 0; i <= 20000; ++i)
       hmax = std::max(hmax, biconcave.half_thickness(biconcave.R * i / 20000.0));
     j["analytic"]["thickness_um"] = 2 * hmax * 1e-3;
-    j["start"] = shape_json(biconcave, start.x);
+    j["start"] = shape_json(biconcave, start.topology, start.x);
     std::vector<mesh::Points> relaxed;
     for (const core::BendingModel model : {core::BendingModel::eq4, core::BendingModel::eq15}) {
       core::Parameters p = base;
@@ -117,7 +118,7 @@ Action add_fig4_command(CLI::App& app) {
       if (!o->quiet) std::cerr << "fig4: relaxing with " << core::to_string(model) << " bending\n";
       const minimizers::Report r = relax(energy, x, settings);
       nlohmann::json c = relax_summary(energy, x, r);
-      const nlohmann::json shape = shape_json(biconcave, x);
+      const nlohmann::json shape = shape_json(biconcave, start.topology, x);
       for (auto& [k, v] : shape.items()) c[k] = v;
       j[core::to_string(model)] = c;
       const Fidelity f = distance_to(biconcave, x);

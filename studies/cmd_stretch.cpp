@@ -1,189 +1,254 @@
-// erythro stretch MESH --out DIR: the optical-tweezers force ramp of the paper (Figs. 6-8) on a
-// given network, solved quasi-statically at each load step (warm-started; Newton by default,
-// reusing its symbolic factorization across steps). Writes DIR/tweezers.csv after every step.
+// erythro stretch [MESH] --out DIR [--scene FILE]: the optical-tweezers force ramp of the paper
+// (Figs. 6-8), solved quasi-statically at each load step. Without MESH or a scene it runs on the
+// default network: the paper's 28,673-vertex network (seeded) mapped onto the biconcave Eq. 14
+// surface, stress-free there (per-link reference, the liquefied network's state), relaxed at
+// F = 0 to its Fig. 4 b shape. With two bending models (Fig. 7) it runs the ramp once per
+// model and compares the shapes at the snapshot forces.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 
-#include "core/energy.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
-#include "mesh/io.hpp"
 #include "studies/cli_params.hpp"
 #include "studies/commands.hpp"
 #include "studies/experiment.hpp"
+#include "studies/figures.hpp"
 #include "studies/network.hpp"
-#include "studies/relax.hpp"
+#include "studies/scene.hpp"
+#include "studies/tweezers.hpp"
 
 namespace erythro::studies {
 
-namespace {
-
-// Axial diameter |x_max(N+) - x_min(N-)| over the loaded vertices, and transverse diameter
-// 2 max sqrt(y^2 + z^2) about the centre of mass (paper, Figs. 6-8), in um.
-struct Diameters {
-  double axial_um, transverse_um;
-};
-Diameters diameters(const mesh::Points& x, const std::vector<core::PointLoad>& loads) {
-  double xmax = -1e300, xmin = 1e300;
-  for (const auto& l : loads) {
-    if (l.force.x() > 0) xmax = std::max(xmax, x(0, l.vertex));  // N+
-    if (l.force.x() < 0) xmin = std::min(xmin, x(0, l.vertex));  // N-
-  }
-  const Eigen::Vector3d c = x.rowwise().mean();
-  double r2 = 0;
-  for (int v = 0; v < x.cols(); ++v)
-    r2 =
-        std::max(r2, (x(1, v) - c.y()) * (x(1, v) - c.y()) + (x(2, v) - c.z()) * (x(2, v) - c.z()));
-  return {std::abs(xmax - xmin) * 1e-3, 2 * std::sqrt(r2) * 1e-3};
-}
-
-}  // namespace
-
 Action add_stretch_command(CLI::App& app) {
   struct Options {
-    std::string mesh, reference_mesh, out, solver = "newton", experiment;
+    std::string mesh, reference_mesh, out, scene, solver = "newton", experiment, shape;
     double force_max = 200, residual = 1e-4;
-    int steps = 10;
+    int steps = 10, level = 6, vertices = 28673;
+    uint64_t seed = 1;
     std::vector<double> snapshots;
-    bool quiet = false;
+    std::vector<std::string> bending_models;
+    bool quiet = false, no_plot = false, dry_run = false;
+    std::map<std::string, CLI::Option*> opt;
     ParameterFlags flags;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "stretch",
-      "Optical-tweezers force ramp (paper Figs. 6-8) on a network: quasi-static "
-      "equilibrium at each load step; writes DIR/tweezers.csv and tweezers.json");
-  cmd->add_option("mesh", o->mesh, "network file (.off or .ply), the unloaded cell")->required();
+      "Optical-tweezers force ramp (paper Figs. 6-8): quasi-static equilibrium at each load "
+      "step; writes DIR/tweezers.csv, tweezers.json and tweezers.png");
+  auto& opt = o->opt;
+  opt["mesh"] = cmd->add_option("mesh", o->mesh,
+                                "network file (.off or .ply), the unloaded cell [the default "
+                                "network: the paper's, on the biconcave surface]");
   cmd->add_option("--out", o->out, "output directory")->required();
-  cmd->add_option("--force-max", o->force_max, "largest total force F (pN) [200]")
-      ->check(positive("--force-max"));
-  cmd->add_option("--steps", o->steps, "load steps after F = 0, evenly spaced to --force-max [10]")
-      ->check(CLI::Range(1, 100000));
-  cmd->add_option("--snapshots", o->snapshots,
-                  "forces (pN) at which to write DIR/stretch_<F>pN.vtp, comma-separated [none]")
-      ->delimiter(',');
-  cmd->add_option("--solver", o->solver, "newton or lbfgs [newton]")
-      ->check(CLI::IsMember({"newton", "lbfgs"}));
-  cmd->add_option("--residual", o->residual, "RMS force residual per step (pN) [1e-4]")
-      ->check(positive("--residual"));
-  add_reference_mesh_option(*cmd, o->reference_mesh);
-  cmd->add_option("--experiment", o->experiment,
-                  "tweezers data to compare with (CSV: force_pN, axial_um, axial_err_um, "
-                  "transverse_um, transverse_err_um; e.g. studies/data/mills2004_tweezers.csv); "
-                  "writes DIR/experiment.csv [none]");
+  cmd->add_option("--scene", o->scene,
+                  "scene file (TOML, e.g. studies/scenes/fig8.toml); flags override it");
+  opt["force"] = cmd->add_option("--force-max", o->force_max, "largest total force F (pN) [200]")
+                     ->check(positive("--force-max"));
+  opt["steps"] = cmd->add_option("--steps", o->steps, "load steps after F = 0, evenly spaced [10]")
+                     ->check(CLI::Range(1, 100000));
+  opt["snapshots"] =
+      cmd->add_option("--snapshots", o->snapshots,
+                      "forces (pN) at which to write DIR/stretch_<F>pN.vtp and cross sections, "
+                      "comma-separated [none]")
+          ->delimiter(',');
+  opt["solver"] = cmd->add_option("--solver", o->solver, "newton or lbfgs [newton]")
+                      ->check(CLI::IsMember({"newton", "lbfgs"}));
+  opt["residual"] =
+      cmd->add_option("--residual", o->residual, "RMS force residual per step (pN) [1e-4]")
+          ->check(positive("--residual"));
+  opt["reference_mesh"] = cmd->add_option("--reference-mesh", o->reference_mesh,
+                                          "geometry that sets the desired area and volume and "
+                                          "the per-link reference [the mesh itself]");
+  opt["experiment"] = cmd->add_option(
+      "--experiment", o->experiment,
+      "tweezers data to compare with (CSV: force_pN, axial_um, axial_err_um, transverse_um, "
+      "transverse_err_um; e.g. studies/data/mills2004_tweezers.csv); writes "
+      "DIR/experiment.csv [none]");
+  opt["level"] = cmd->add_option("--level", o->level,
+                                 "default network: icosahedron level before decimation [6]")
+                     ->check(CLI::Range(1, 8));
+  opt["vertices"] = cmd->add_option("--vertices", o->vertices,
+                                    "default network: vertices kept [28673, the paper's]")
+                        ->check(CLI::PositiveNumber);
+  opt["seed"] = cmd->add_option("--seed", o->seed, "default network: decimation seed [1]");
+  opt["shape"] =
+      cmd->add_option("--shape", o->shape, "default network: sphere or biconcave [biconcave]")
+          ->check(CLI::IsMember({"sphere", "biconcave"}));
+  opt["bending_models"] =
+      cmd->add_option("--bending-models", o->bending_models,
+                      "run the ramp once per bending model and compare them at the snapshot "
+                      "forces (paper Fig. 7), e.g. eq4,eq15 [the --bending model]")
+          ->delimiter(',')
+          ->check(CLI::IsMember({"eq4", "eq15"}));
+  cmd->add_flag("--no-plot", o->no_plot, "no PNG figures");
+  cmd->add_flag("--dry-run", o->dry_run,
+                "check the scene and flags, print the resolved settings as JSON, run nothing");
   cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
   o->flags.add_to(*cmd);
   return [o] {
-    const core::Parameters params = o->flags.resolve();
+    auto given = [&](const char* name) { return o->opt.at(name)->count() > 0; };
+    const Scene scene = o->scene.empty() ? Scene() : Scene::read(o->scene);
+    scene.expect_study("stretch");
+    // The network: the scene's [network], then the flags.
+    NetworkSpec spec = NetworkSpec::from_scene(scene, {});
+    if (given("mesh")) spec.mesh = o->mesh;
+    if (given("reference_mesh")) spec.reference_mesh = o->reference_mesh;
+    if (given("level")) spec.level = o->level;
+    if (given("vertices")) spec.vertices = o->vertices;
+    if (given("seed")) spec.seed = o->seed;
+    if (given("shape")) spec.shape = o->shape;
+    // The ramp: the scene's [stretch], then the flags.
+    RampSettings rs;
+    rs.force_max_pN = scene.number("stretch.force_max_pN").value_or(200);
+    rs.steps = static_cast<int>(scene.integer("stretch.steps").value_or(10));
+    rs.snapshots_pN = scene.numbers("stretch.snapshots_pN").value_or(std::vector<double>{});
+    std::string solver = scene.string("stretch.solver").value_or("newton");
+    double residual = scene.number("stretch.residual_pN").value_or(1e-4);
+    std::string experiment_file = scene.file("stretch.experiment").value_or("");
+    std::vector<std::string> models =
+        scene.strings("stretch.bending_models").value_or(std::vector<std::string>{});
+    bool plot = scene.boolean("stretch.plot").value_or(true);
+    if (given("force")) rs.force_max_pN = o->force_max;
+    if (given("steps")) rs.steps = o->steps;
+    if (given("snapshots")) rs.snapshots_pN = o->snapshots;
+    if (given("solver")) solver = o->solver;
+    if (given("residual")) residual = o->residual;
+    if (given("experiment")) experiment_file = o->experiment;
+    if (given("bending_models")) models = o->bending_models;
+    if (o->no_plot) plot = false;
+    if (!(rs.force_max_pN > 0 && std::isfinite(rs.force_max_pN)))
+      throw Error(scene.path() + ": stretch.force_max_pN must be positive");
+    if (rs.steps < 1) throw Error(scene.path() + ": stretch.steps must be at least 1");
+    if (!(residual > 0)) throw Error(scene.path() + ": stretch.residual_pN must be positive");
+    for (const std::string& m : models)
+      if (m != "eq4" && m != "eq15")
+        throw Error(scene.path() + ": stretch.bending_models: unknown model '" + m +
+                    "' (eq4 or eq15)");
+    core::Parameters params = o->flags.resolve(scene);
+    // A generated network is stress-free where it starts (the liquefied network's state)
+    // unless the reference is chosen explicitly.
+    const bool reference_chosen =
+        o->flags.given("--reference") || scene.string("parameters.reference").has_value();
+    scene.check_known();  // every key of the scene is one of the above
+    if (spec.generated() && !reference_chosen) params.reference = core::Reference::per_link;
+    rs.relax.solver = solver_from_string(solver);
+    rs.relax.tolerances.residual_rms_pN = residual;
+    rs.progress = !o->quiet;
     // Read first: a bad file fails before any computation.
     const std::vector<TweezersPoint> experiment =
-        o->experiment.empty() ? std::vector<TweezersPoint>{} : read_tweezers_csv(o->experiment);
-    NetworkInput in = read_network(o->mesh, o->reference_mesh, 0.0);
-    mesh::Surface& s = in.surface;
-    // The loaded vertices are chosen once, at the start (the 5% at each end along x).
-    const std::vector<core::PointLoad> unit = core::tweezers_loads(s.x, 1.0);
+        experiment_file.empty() ? std::vector<TweezersPoint>{} : read_tweezers_csv(experiment_file);
+    if (o->dry_run) {
+      const nlohmann::json j = {
+          {"study", "stretch"},
+          {"network", spec.describe()},
+          {"parameters", to_json(params)},  // before coarse-graining to the network
+          {"force_max_pN", rs.force_max_pN},
+          {"steps", rs.steps},
+          {"snapshots_pN", rs.snapshots_pN},
+          {"solver", solver},
+          {"residual_pN", residual},
+          {"bending_models", models},
+          {"experiment", experiment_file},
+          {"experiment_points", experiment.size()}};
+      std::printf("%s\n", j.dump(2).c_str());
+      return 0;
+    }
+    if (!o->quiet) std::fprintf(stderr, "stretch: %s\n", spec.describe().c_str());
+    StartNetwork start = make_network(spec);
+    if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
+    if (models.empty()) models = {core::to_string(params.bending)};
     {
-      const core::Energy e0(s.topology, params, in.reference);
-      if (!e0.evaluate(s.x).feasible)
-        throw Error(o->mesh + ": the start is outside the energy's domain: " +
-                    core::describe_infeasibility(e0, s.x));
+      const core::Energy e0(start.surface.topology, params, start.reference);
+      if (!e0.evaluate(start.surface.x).feasible)
+        throw Error(spec.describe() + ": the start is outside the energy's domain: " +
+                    core::describe_infeasibility(e0, start.surface.x));
     }
     std::filesystem::create_directories(o->out);
-    const std::string dir = o->out + "/";
-    RelaxSettings settings;
-    settings.solver = solver_from_string(o->solver);
-    settings.tolerances.residual_rms_pN = o->residual;
-    minimizers::Newton newton;  // one solver: its symbolic factorization serves every step
-    std::ostringstream csv;
-    csv << "step,force_pN,axial_um,transverse_um,energy_pN_nm,residual_rms_pN,residual_max_pN,"
-           "iterations,wall_s,stop_reason\n";
-    nlohmann::json steps = nlohmann::json::array();
     bool all_converged = true;
-    std::vector<TweezersPoint> curve;
-    for (int k = 0; k <= o->steps; ++k) {
-      const double F = o->force_max * k / o->steps;
-      std::vector<core::PointLoad> loads = unit;
-      for (auto& l : loads) l.force *= F;
-      const core::Energy energy(s.topology, params, in.reference, loads);
-      const minimizers::Report r = relax(energy, s.x, settings, &newton);
-      all_converged = all_converged && minimizers::converged(r.stop);
-      const Diameters d = diameters(s.x, unit);  // N+ and N- by the sign of the unit load
-      curve.push_back({F, d.axial_um, 0.0, d.transverse_um, 0.0});
-      char line[512];
-      std::snprintf(line, sizeof line, "%d,%.10g,%.10g,%.10g,%.12g,%.6g,%.6g,%d,%.6g,%s\n", k, F,
-                    d.axial_um, d.transverse_um, r.energy, r.residual_rms_pN, r.residual_max_pN,
-                    r.iterations, r.wall_s, minimizers::to_string(r.stop));
-      csv << line;
-      nlohmann::json j = relax_summary(energy, s.x, r);
-      j.erase("parameters");
-      j["step"] = k;
-      j["force_pN"] = F;
-      j["axial_um"] = d.axial_um;
-      j["transverse_um"] = d.transverse_um;
-      steps.push_back(j);
-      // After every step, so that an interrupted ramp leaves the steps done.
-      write_atomically(dir + "tweezers.csv", [&](std::ostream& os) { os << csv.str(); });
-      for (double snap : o->snapshots)
-        if (std::abs(snap - F) <= 1e-9 * std::max(1.0, o->force_max)) {
-          mesh::Points g;
-          energy.evaluate(s.x, &g);
-          const mesh::Points force = -g;
-          char name[64];
-          std::snprintf(name, sizeof name, "stretch_%gpN.vtp", F);
-          mesh::write_vtp(dir + name, s,
-                          {{"force_pN", 3, {force.data(), force.data() + force.size()}}});
-        }
-      if (!o->quiet)
-        std::fprintf(
-            stderr,
-            "stretch: F = %7.2f pN  axial %.4f um  transverse %.4f um  %s in %d steps, %.2f s\n", F,
-            d.axial_um, d.transverse_um, minimizers::to_string(r.stop), r.iterations, r.wall_s);
-    }
-    nlohmann::json out = {{"mesh", o->mesh},
-                          {"parameters", to_json(params)},
-                          {"loaded_vertices_per_end", unit.size() / 2},
-                          {"steps", steps}};
-    if (!experiment.empty()) {
-      // Model against experiment at each experimental force inside the ramp.
-      const std::vector<Comparison> cmp = compare(curve, experiment);
-      std::ostringstream ec;
-      ec << "force_pN,axial_exp_um,axial_err_um,axial_model_um,axial_diff_um,transverse_exp_um,"
-            "transverse_err_um,transverse_model_um,transverse_diff_um\n";
-      double sa = 0, st = 0;
-      nlohmann::json points = nlohmann::json::array();
-      std::fprintf(stderr,
-                   "stretch: against %s\n  F (pN)   axial exp / model (um)     "
-                   "transverse exp / model (um)\n",
-                   o->experiment.c_str());
-      for (const Comparison& c : cmp) {
-        const TweezersPoint& e = c.experiment;
-        const double da = c.axial_model_um - e.axial_um,
-                     dt = c.transverse_model_um - e.transverse_um;
-        sa += da * da;
-        st += dt * dt;
-        char line[400];
-        std::snprintf(line, sizeof line, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n",
-                      e.force_pN, e.axial_um, e.axial_err_um, c.axial_model_um, da, e.transverse_um,
-                      e.transverse_err_um, c.transverse_model_um, dt);
-        ec << line;
-        std::fprintf(stderr, "  %6.1f   %5.2f +- %4.2f / %5.2f      %5.2f +- %4.2f / %5.2f\n",
-                     e.force_pN, e.axial_um, e.axial_err_um, c.axial_model_um, e.transverse_um,
-                     e.transverse_err_um, c.transverse_model_um);
-        points.push_back(
-            {{"force_pN", e.force_pN}, {"axial_diff_um", da}, {"transverse_diff_um", dt}});
+    std::map<std::string, RampResult> results;
+    for (const std::string& model : models) {
+      core::Parameters p = params;
+      p.bending = model == "eq15" ? core::BendingModel::eq15 : core::BendingModel::eq4;
+      const std::string dir = models.size() > 1 ? o->out + "/" + model : o->out;
+      std::filesystem::create_directories(dir);
+      rs.label = "stretch " + model + ": ";
+      RampResult r = tweezers_ramp(start.surface, start.reference, p, rs, dir);
+      all_converged = all_converged && r.converged;
+      nlohmann::json out = {
+          {"network", spec.describe()},
+          {"vertices", start.surface.topology.num_vertices()},
+          {"coarse_grained", start.coarse_grain},
+          {"parameters", to_json(p)},
+          {"loaded_vertices_per_end", core::tweezers_loads(start.surface.x, 1.0).size() / 2},
+          {"steps", r.steps}};
+      if (!scene.empty()) out["scene"] = scene.path();
+      if (!experiment.empty())
+        out["experiment"] =
+            compare_with_experiment(r.curve, experiment, experiment_file, dir, !o->quiet);
+      write_atomically(dir + "/tweezers.json",
+                       [&](std::ostream& os) { os << out.dump(2) << '\n'; });
+      // Cross sections at the snapshot forces (this model's).
+      std::ostringstream sec;
+      sec << "bending,force_pN,plane,u0_um,v0_um,u1_um,v1_um\n";
+      for (const auto& [F, x] : r.snapshots) {
+        char prefix[64];
+        std::snprintf(prefix, sizeof prefix, "%s,%g", model.c_str(), F);
+        write_sections_csv(sec, prefix, {start.surface.topology, x});
       }
-      const double n = std::max<double>(1, cmp.size());
-      out["experiment"] = {{"file", o->experiment},
-                           {"compared_points", cmp.size()},
-                           {"rms_axial_diff_um", std::sqrt(sa / n)},
-                           {"rms_transverse_diff_um", std::sqrt(st / n)},
-                           {"points", points}};
-      write_atomically(dir + "experiment.csv", [&](std::ostream& os) { os << ec.str(); });
+      if (!r.snapshots.empty())
+        write_atomically(dir + "/sections.csv", [&](std::ostream& os) { os << sec.str(); });
+      if (!o->quiet)
+        std::fprintf(stderr, "stretch: wrote %s/tweezers.csv and tweezers.json\n", dir.c_str());
+      if (plot) plot_figures("tweezers", dir);
+      results.emplace(model, std::move(r));
     }
-    write_atomically(dir + "tweezers.json", [&](std::ostream& os) { os << out.dump(2) << '\n'; });
-    std::fprintf(stderr, "stretch: wrote %stweezers.csv and tweezers.json\n", dir.c_str());
+    if (models.size() > 1) {
+      // Paper Fig. 7: how far apart the shapes of two bending models are at each snapshot.
+      const RampResult& a = results.at(models[0]);
+      const RampResult& b = results.at(models[1]);
+      nlohmann::json cmp = nlohmann::json::array();
+      std::ostringstream sec;
+      sec << "bending,force_pN,plane,u0_um,v0_um,u1_um,v1_um\n";
+      for (const auto& [F, xa] : a.snapshots) {
+        const auto it = b.snapshots.find(F);
+        if (it == b.snapshots.end()) continue;
+        const mesh::Points& xb = it->second;
+        // Each shape about its own centre of mass: the loads fix no position.
+        const mesh::Points da = xa.colwise() - xa.rowwise().mean();
+        const mesh::Points db = xb.colwise() - xb.rowwise().mean();
+        const Eigen::VectorXd dist = (da - db).colwise().norm().transpose();
+        const auto unit = core::tweezers_loads(start.surface.x, 1.0);
+        const Diameters ga = tweezers_diameters(xa, unit), gb = tweezers_diameters(xb, unit);
+        cmp.push_back(
+            {{"force_pN", F},
+             {"max_vertex_distance_nm", dist.maxCoeff()},
+             {"mean_vertex_distance_nm", dist.mean()},
+             {models[0], {{"axial_um", ga.axial_um}, {"transverse_um", ga.transverse_um}}},
+             {models[1], {{"axial_um", gb.axial_um}, {"transverse_um", gb.transverse_um}}},
+             {"axial_diff_um", gb.axial_um - ga.axial_um},
+             {"transverse_diff_um", gb.transverse_um - ga.transverse_um}});
+        for (const auto& [m, x] : {std::pair{models[0], &xa}, std::pair{models[1], &xb}}) {
+          char prefix[64];
+          std::snprintf(prefix, sizeof prefix, "%s,%g", m.c_str(), F);
+          write_sections_csv(sec, prefix, {start.surface.topology, *x});
+        }
+        if (!o->quiet)
+          std::printf(
+              "%s vs %s at %g pN: vertices apart by %.1f nm max, %.1f nm mean; axial %.4f vs "
+              "%.4f um, transverse %.4f vs %.4f um\n",
+              models[0].c_str(), models[1].c_str(), F, dist.maxCoeff(), dist.mean(), ga.axial_um,
+              gb.axial_um, ga.transverse_um, gb.transverse_um);
+      }
+      const nlohmann::json j = {
+          {"models", models}, {"network", spec.describe()}, {"comparison", cmp}};
+      write_atomically(o->out + "/bending_comparison.json",
+                       [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+      write_atomically(o->out + "/sections.csv", [&](std::ostream& os) { os << sec.str(); });
+      if (plot) plot_figures("sections", o->out);
+    }
     return all_converged ? 0 : 4;
   };
 }

@@ -42,4 +42,46 @@ NetworkInput read_network(const std::string& mesh, const std::string& reference_
   return in;
 }
 
+NetworkSpec NetworkSpec::from_scene(const Scene& scene, NetworkSpec d) {
+  if (auto v = scene.file("network.mesh")) d.mesh = *v;
+  if (auto v = scene.file("network.reference_mesh")) d.reference_mesh = *v;
+  if (auto v = scene.integer("network.level")) d.level = static_cast<int>(*v);
+  if (auto v = scene.integer("network.vertices")) d.vertices = static_cast<int>(*v);
+  if (auto v = scene.integer("network.seed")) d.seed = static_cast<uint64_t>(*v);
+  if (auto v = scene.string("network.shape")) d.shape = *v;
+  if (auto v = scene.boolean("network.coarse_grain")) d.coarse_grain = *v;
+  if (d.shape != "sphere" && d.shape != "biconcave")
+    throw Error(scene.path() + ": network.shape must be \"sphere\" or \"biconcave\", not \"" +
+                d.shape + "\"");
+  if (d.level < 1 || d.level > 8)
+    throw Error(scene.path() + ": network.level must be 1 to 8, not " + std::to_string(d.level));
+  return d;
+}
+
+std::string NetworkSpec::describe() const {
+  if (!generated()) return mesh;
+  return std::to_string(vertices) + "-vertex network (level " + std::to_string(level) + ", seed " +
+         std::to_string(seed) + ") on the " + shape + " surface";
+}
+
+StartNetwork make_network(const NetworkSpec& spec) {
+  StartNetwork n;
+  if (!spec.generated()) {
+    NetworkInput in = read_network(spec.mesh, spec.reference_mesh, 0.0);
+    n.surface = std::move(in.surface);
+    n.reference = std::move(in.reference);
+    n.coarse_grain = spec.coarse_grain.value_or(false);
+    if (n.coarse_grain) n.mean_link_nm = mean_link_length(n.surface);
+    return n;
+  }
+  const mesh::Surface sphere = sphere_network(spec.level, spec.vertices, spec.seed);
+  n.mean_link_nm = mean_link_length(sphere);
+  n.surface = spec.shape == "biconcave"
+                  ? mesh::map_equal_area(sphere, mesh::Eq14Surface::biconcave())
+                  : sphere;
+  n.reference = n.surface.x;
+  n.coarse_grain = spec.coarse_grain.value_or(!(spec.level == 6 && spec.vertices == 28673));
+  return n;
+}
+
 }  // namespace erythro::studies

@@ -1,6 +1,7 @@
 #include "studies/relax.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cstdio>
 
 #include "mesh/error.hpp"
@@ -50,7 +51,7 @@ minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const Rela
   return r;
 }
 
-ShapeMetrics shape_metrics(const mesh::Points& x) {
+ShapeMetrics shape_metrics(const mesh::Topology& topology, const mesh::Points& x) {
   ShapeMetrics m;
   const int n = static_cast<int>(x.cols());
   if (n == 0) return m;
@@ -63,14 +64,30 @@ ShapeMetrics shape_metrics(const mesh::Points& x) {
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) dmax2 = std::max(dmax2, (x.col(i) - x.col(j)).squaredNorm());
   m.diameter_um = std::sqrt(dmax2) * 1e-3;
-  const Eigen::VectorXd h = axis.transpose() * d;
+  const Eigen::VectorXd h = axis.transpose() * d;  // height of each vertex along the axis
   m.thickness_um = (h.maxCoeff() - h.minCoeff()) * 1e-3;
-  const double r_center = 0.1 * 0.5 * m.diameter_um * 1e3;
-  double lo = 1e300, hi = -1e300;
-  for (int i = 0; i < n; ++i)
-    if ((d.col(i) - h[i] * axis).norm() <= r_center)
-      lo = std::min(lo, h[i]), hi = std::max(hi, h[i]);
-  m.center_thickness_um = hi >= lo ? (hi - lo) * 1e-3 : 0.0;
+  // Where the axis line c + t axis crosses the triangles (Moller-Trumbore, t per crossing).
+  std::vector<double> t;
+  for (const auto& tri : topology.triangles()) {
+    const Eigen::Vector3d p0 = x.col(tri[0]), e1 = x.col(tri[1]) - p0, e2 = x.col(tri[2]) - p0;
+    const Eigen::Vector3d q = axis.cross(e2);
+    const double det = e1.dot(q);
+    if (std::abs(det) < 1e-300) continue;
+    const Eigen::Vector3d r = c - p0;
+    const double u = r.dot(q) / det;
+    const Eigen::Vector3d w = r.cross(e1);
+    const double v = axis.dot(w) / det;
+    if (u < 0 || v < 0 || u + v > 1) continue;
+    t.push_back(e2.dot(w) / det);
+  }
+  m.center_crossings = static_cast<int>(t.size());
+  if (t.size() < 2) return m;
+  const auto [lo, hi] = std::minmax_element(t.begin(), t.end());
+  m.center_thickness_um = (*hi - *lo) * 1e-3;
+  // Dimple depths on the two sides: from the highest (lowest) vertex down (up) to the centre.
+  const double top = h.maxCoeff() - *hi, bottom = *lo - h.minCoeff();
+  m.dimple_depth_um = (top + bottom) * 1e-3;
+  m.dimple_asymmetry = top + bottom > 0 ? std::abs(top - bottom) / (top + bottom) : 0.0;
   return m;
 }
 
@@ -99,7 +116,7 @@ nlohmann::json relax_summary(const core::Energy& energy, const mesh::Points& x,
   for (auto& [k, v] : solver.items()) j[k] = v;
   j["residual_rms_pN"] = j["force_rms_pN"];
   j["residual_max_pN"] = j["force_max_pN"];
-  const ShapeMetrics m = shape_metrics(x);
+  const ShapeMetrics m = shape_metrics(energy.topology(), x);
   j["diameter_um"] = m.diameter_um;
   j["thickness_um"] = m.thickness_um;
   j["center_thickness_um"] = m.center_thickness_um;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/energy.hpp"
+#include "mesh/surface.hpp"
 #include "minimizers/newton.hpp"
 #include "minimizers/solver.hpp"
 
@@ -26,13 +27,19 @@ struct RelaxSettings {
 minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const RelaxSettings& settings,
                          minimizers::Newton* newton = nullptr);
 
-// Diameter: the largest vertex-to-vertex distance. Thickness: the extent along the shortest
-// principal axis of the vertices. Centre thickness: the same extent over the vertices within
-// a tenth of the half-diameter of that axis (through the centroid), i.e. across the dimple.
+// Diameter: the largest vertex-to-vertex distance. Thickness: the extent of the vertices along
+// their shortest principal axis. Centre thickness: the distance between the outermost points
+// where the line through the centroid along that axis crosses the surface, i.e. across the
+// dimple (0 if it crosses fewer than twice). Dimple depths: on each side, from the outermost
+// vertex to that crossing; their sum is thickness - centre thickness, and their asymmetry
+// |top - bottom| / (top + bottom) is about 0 for a shape symmetric top to bottom (discocyte)
+// and about 1 for a cup (stomatocyte), dimpled on one side only.
 struct ShapeMetrics {
   double diameter_um = 0, thickness_um = 0, center_thickness_um = 0;
+  double dimple_depth_um = 0, dimple_asymmetry = 0;
+  int center_crossings = 0;
 };
-ShapeMetrics shape_metrics(const mesh::Points& x);
+ShapeMetrics shape_metrics(const mesh::Topology& topology, const mesh::Points& x);
 
 // {"solver", "stop_reason", "message", "iterations", "evaluations", "factorizations",
 //  "pcg_iterations", "wall_s", "time_s": {...}}

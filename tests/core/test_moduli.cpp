@@ -118,12 +118,31 @@ TEST(Moduli, RejectsUnequalInPlaneScales) {
 }
 
 TEST(Moduli, CoarseGrainingKeepsTheModuli) {
-  const Parameters fine = Parameters::tweezers();
+  // theta0 = 0: coarse-graining scales theta0 with L0 (below), and kappa goes as cos(theta0).
+  Parameters fine = Parameters::tweezers();
+  fine.theta0_deg = 0;
   const Moduli a = homogenized_moduli(fine);
   for (double L0 : {150.0, 300.0}) {
     const Moduli b = homogenized_moduli(fine.coarse_grained(L0));
     EXPECT_NEAR(b.mu_uN_per_m.measured / a.mu_uN_per_m.measured, 1.0, 1e-6) << L0;
     EXPECT_NEAR(b.K_uN_per_m.measured / a.K_uN_per_m.measured, 1.0, 1e-6) << L0;
     EXPECT_NEAR(b.kappa_J.measured / a.kappa_J.measured, 1.0, 1e-6) << L0;
+  }
+}
+
+TEST(Moduli, CoarseGrainingKeepsTheConstraintsAndTheSpontaneousCurvature) {
+  const Parameters fine = Parameters::tweezers();
+  for (double L0 : {150.0, 300.0}) {
+    const Parameters c = fine.coarse_grained(L0);
+    const double s = L0 / fine.L0_nm;
+    // Eqs. 2-3 are k kBT (dV)^2 / (2 L0^3 V) and k kBT (dA)^2 / (2 L0^2 A): the same stiffness
+    // per volume and per area.
+    EXPECT_NEAR(c.k_volume / std::pow(c.L0_nm, 3), fine.k_volume / std::pow(fine.L0_nm, 3),
+                1e-12 * fine.k_volume / std::pow(fine.L0_nm, 3));
+    EXPECT_NEAR(c.k_surface / (c.L0_nm * c.L0_nm), fine.k_surface / (fine.L0_nm * fine.L0_nm),
+                1e-12 * fine.k_surface / (fine.L0_nm * fine.L0_nm));
+    // The spontaneous curvature theta0 / L0.
+    EXPECT_NEAR(c.theta0_deg / c.L0_nm, fine.theta0_deg / fine.L0_nm, 1e-15);
+    EXPECT_NEAR(c.theta0_deg, s * fine.theta0_deg, 1e-12);
   }
 }

@@ -666,9 +666,9 @@ TEST_F(Cli, StretchWritesOneRowPerLoadStepAndStretchesAlongX) {
   const std::string mills =
       std::string(ERYTHRO_SOURCE_DIR) + "/studies/data/mills2004_tweezers.csv";
   // p = 5 nm: a network stiff enough that 20 pN stretches it by a few micrometres.
-  const Result r =
-      run({"stretch", file("sphere.ply"), "--out", file("st"), "--L0", "540", "--p", "5", "--steps",
-           "2", "--force-max", "20", "--snapshots", "20", "--quiet", "--experiment", mills});
+  const Result r = run({"stretch", file("sphere.ply"), "--out", file("st"), "--L0", "540", "--p",
+                        "5", "--steps", "2", "--force-max", "20", "--snapshots", "20", "--quiet",
+                        "--no-plot", "--experiment", mills});
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string csv = read_text(file("st/tweezers.csv"));
   std::istringstream lines(csv);
@@ -713,4 +713,167 @@ TEST_F(Cli, StretchRejectsABadExperimentFileBeforeComputing) {
                                 "--experiment", file("bad.csv")});
   EXPECT_NE(r.err.find("bad.csv:1: the header has no column 'axial_err_um'"), std::string::npos)
       << r.err;
+}
+
+// ---- scenes, the default network, Fig. 7 and deflation ------------------------------------
+
+// A small generated network for the study commands: the level-3 icosahedron network (642) with
+// 142 vertices deleted, coarse-grained to its own link length.
+const char* kSmallNetwork = "[network]\nlevel = 3\nvertices = 500\nseed = 2\n";
+
+bool have_matplotlib() {
+  return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0;
+}
+
+TEST_F(Cli, StretchSceneComparesBendingModelsOnTheDefaultNetwork) {
+  std::ofstream(file("fig7.toml"))
+      << "study = \"stretch\"\n"
+      << kSmallNetwork << "shape = \"biconcave\"\n"
+      << "[parameters]\npreset = \"tweezers\"\n"
+      << "[stretch]\nforce_max_pN = 40\nsteps = 2\nsnapshots_pN = [40]\n"
+         "bending_models = [\"eq4\", \"eq15\"]\nresidual_pN = 1e-5\nplot = false\n";
+  const Result r = run({"stretch", "--scene", file("fig7.toml"), "--out", file("f7"), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"f7/eq4/tweezers.csv", "f7/eq15/tweezers.csv", "f7/eq4/stretch_40pN.vtp",
+                        "f7/sections.csv", "f7/bending_comparison.json"})
+    EXPECT_TRUE(fs::exists(file(f))) << f;
+  const json eq4 = json::parse(read_text(file("f7/eq4/tweezers.json")));
+  const json eq15 = json::parse(read_text(file("f7/eq15/tweezers.json")));
+  // The network is generated, so the reference defaults to per_link (stress-free on the
+  // biconcave start); it is not the paper's size, so the parameters are coarse-grained.
+  EXPECT_EQ(eq4["parameters"]["reference"], "per_link");
+  EXPECT_EQ(eq4["parameters"]["bending"], "eq4");
+  EXPECT_EQ(eq15["parameters"]["bending"], "eq15");
+  EXPECT_TRUE(eq4["coarse_grained"].get<bool>());
+  EXPECT_EQ(eq4["vertices"], 500);
+  // The start is the biconcave Eq. 14 disc of diameter 7.82 um, relaxed at F = 0.
+  const double d0 = eq4["steps"][0]["axial_um"].get<double>();
+  EXPECT_GT(d0, 7.0);
+  EXPECT_LT(d0, 8.2);
+  const json cmp = json::parse(read_text(file("f7/bending_comparison.json")));
+  ASSERT_EQ(cmp["comparison"].size(), 1u);
+  const json& c = cmp["comparison"][0];
+  EXPECT_EQ(c["force_pN"].get<double>(), 40.0);
+  // Different models, different shapes, but (the paper's Fig. 7) only slightly: the diameters
+  // agree to a few percent.
+  EXPECT_GT(c["max_vertex_distance_nm"].get<double>(), 0.0);
+  EXPECT_LT(std::abs(c["axial_diff_um"].get<double>()), 0.05 * c["eq4"]["axial_um"].get<double>());
+  EXPECT_LT(std::abs(c["transverse_diff_um"].get<double>()),
+            0.05 * c["eq4"]["transverse_um"].get<double>());
+  // Three planes per model in the sections.
+  const std::string sec = read_text(file("f7/sections.csv"));
+  for (const char* key : {"eq4,40,xy,", "eq4,40,xz,", "eq4,40,yz,", "eq15,40,xy,"})
+    EXPECT_THAT(sec, HasSubstr(key));
+}
+
+TEST_F(Cli, StretchFlagsOverrideTheSceneAndPlotsWhenMatplotlibIsThere) {
+  std::ofstream(file("s.toml")) << "study = \"stretch\"\n"
+                                << kSmallNetwork
+                                << "[stretch]\nforce_max_pN = 30\nsteps = 5\nsnapshots_pN = [30]\n";
+  const Result r =
+      run({"stretch", "--scene", file("s.toml"), "--out", file("s"), "--steps", "1", "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(read_text(file("s/tweezers.json")));
+  ASSERT_EQ(j["steps"].size(), 2u);  // --steps 1 over the scene's 5: F = 0 and 30
+  EXPECT_EQ(j["steps"][1]["force_pN"].get<double>(), 30.0);
+  if (have_matplotlib()) {
+    EXPECT_TRUE(fs::exists(file("s/tweezers.png")));
+    EXPECT_TRUE(fs::exists(file("s/sections.png")));
+  }
+}
+
+TEST_F(Cli, SceneErrorsNameTheFileAndLine) {
+  auto scene = [&](const std::string& name, const std::string& text) {
+    std::ofstream(file(name)) << text;
+    return file(name);
+  };
+  struct Case {
+    std::string text, message;
+  };
+  const Case cases[] = {
+      {"study = \"stretch\"\n[stretch]\nforce_max = 3\n",
+       "bad.toml:3: unknown key 'stretch.force_max'"},
+      {"study = \"stretch\"\n[netwrk]\nlevel = 3\n", "bad.toml:3: unknown key 'netwrk.level'"},
+      {"study = \"stretch\"\n[stretch]\nsteps = \"ten\"\n",
+       "bad.toml:3: 'stretch.steps' must be an integer"},
+      {"study = \"deflate\"\n", "bad.toml:1: this scene is for study 'deflate', not 'stretch'"},
+      {"[stretch]\nsteps = 3\n", "the scene names no study"},
+      {"study = \"stretch\"\n[stretch\n", "bad.toml:2:"},
+      {"study = \"stretch\"\n[parameters]\nk_bend = -1\n", "k_bend = -1 is out of range"},
+      {"study = \"stretch\"\n[parameters]\nbending = \"eq5\"\n",
+       "parameters.bending must be \"eq4\" or \"eq15\""},
+      {"study = \"stretch\"\n[network]\nshape = \"cube\"\n", "network.shape must be"},
+      {"study = \"stretch\"\n[stretch]\nexperiment = \"missing.csv\"\n", "missing.csv"},
+  };
+  for (const Case& c : cases) {
+    const Result r =
+        run_failing({"stretch", "--scene", scene("bad.toml", c.text), "--out", file("never")});
+    EXPECT_EQ(r.status, 2) << c.text;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.text;
+    fs::remove(file("bad.toml"));
+  }
+  const Result d = run_failing({"deflate", "--scene",
+                                scene("bad.toml",
+                                      "study = \"deflate\"\n"
+                                      "[deflate]\nk_bend = [1]\n"),
+                                "--out", file("never")});
+  EXPECT_THAT(d.err, HasSubstr("bad.toml:3: unknown key 'deflate.k_bend'"));
+}
+
+TEST_F(Cli, EveryShippedSceneResolves) {
+  const fs::path dir = fs::path(ERYTHRO_SOURCE_DIR) / "studies" / "scenes";
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".toml") continue;
+    const std::string text = read_text(e.path());
+    const std::string study =
+        text.find("study = \"deflate\"") != std::string::npos ? "deflate" : "stretch";
+    const Result r = run({study, "--scene", e.path().string(), "--out", file("x"), "--dry-run"});
+    ASSERT_EQ(r.status, 0) << e.path() << ": " << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j["study"], study);
+    if (study == "stretch" && text.find("experiment") != std::string::npos) {
+      EXPECT_EQ(j["experiment_points"], 13) << e.path();  // Mills et al. 2004
+    }
+    ++n;
+  }
+  EXPECT_GE(n, 4);
+  EXPECT_FALSE(fs::exists(file("x")));  // a dry run writes nothing
+}
+
+TEST_F(Cli, DeflateReachesTheTargetVolumeAndClassifiesEveryState) {
+  std::ofstream(file("d.toml"))
+      << "study = \"deflate\"\n"
+      << kSmallNetwork
+      << "[deflate]\nk_bend_kBT = [69]\ninplane_scaled_k_bend_kBT = []\nsteps = 3\n"
+         "eigenvalues = 2\ncritical_bisections = 0\nplot = false\n";
+  const Result r = run({"deflate", "--scene", file("d.toml"), "--out", file("d"), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(read_text(file("d/deflation.json")));
+  // The sphere is scaled to the paper's 134.1 um^2 and deflated to 65% of its volume.
+  EXPECT_NEAR(j["sphere"]["area_um2"].get<double>(), 134.1, 1e-9);
+  ASSERT_EQ(j["cases"].size(), 1u);
+  const json& c = j["cases"][0];
+  EXPECT_EQ(c["k_bend_kBT"].get<double>(), 69.0);
+  EXPECT_EQ(c["inplane_scale"].get<double>(), 1.0);
+  EXPECT_THAT(c["shape"].get<std::string>(), ::testing::AnyOf("discocyte", "stomatocyte", "other"));
+  for (const char* k : {"energy_pN_nm", "reduced_volume", "max_diameter_um", "max_thickness_um",
+                        "center_thickness_um", "lambda_eq17", "branches"})
+    EXPECT_TRUE(c.contains(k)) << k;
+  expect_energy_keys(c["energy_pN_nm"]);
+  // Reduced volume of a sphere deflated to 65%: 0.65 (the constraints are penalties, so
+  // within a percent).
+  EXPECT_NEAR(c["reduced_volume"].get<double>(), 0.65, 0.01);
+  // Eq. 17 at k_bend = 69 kBT with the deflation set: kappa = 8.25e-20 J, mu = 11.07 uN/m,
+  // A = 134.1 um^2.
+  EXPECT_NEAR(c["lambda_eq17"].get<double>(), 8.25e-20 / (11.07e-6 * 134.1e-12), 2e-7);
+  // Both branches: the deflation path and the biconcave start, each with its eigenvalues.
+  ASSERT_GE(c["branches"].size(), 2u);
+  EXPECT_EQ(c["branches"][0]["branch"], "deflation");
+  EXPECT_EQ(c["branches"][1]["branch"], "biconcave_start");
+  for (const auto& b : c["branches"]) {
+    EXPECT_EQ(b["lowest_eigenvalues_pN_per_nm"].size(), 2u);
+    EXPECT_TRUE(b.contains("stable"));
+  }
+  EXPECT_TRUE(fs::exists(file("d/sections.csv")));
 }

@@ -1,0 +1,386 @@
+#include "studies/deflation.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <random>
+#include <sstream>
+
+#include "core/energy.hpp"
+#include "core/moduli.hpp"
+#include "mesh/atomic_file.hpp"
+#include "mesh/error.hpp"
+#include "mesh/generators.hpp"
+#include "mesh/io.hpp"
+#include "minimizers/stability.hpp"
+#include "studies/report.hpp"
+#include "studies/tweezers.hpp"
+
+namespace erythro::studies {
+
+const char* classify_shape(const ShapeMetrics& m) {
+  if (m.center_crossings < 2 || !(m.dimple_depth_um >= 0.1 * m.thickness_um)) return "other";
+  return m.dimple_asymmetry < 0.5 ? "discocyte" : "stomatocyte";
+}
+
+namespace {
+
+// Reduced volume v = Omega / (4 pi/3 R^3) with R = sqrt(A / 4 pi): 1 for a sphere.
+double reduced_volume(double area, double volume) {
+  const double R = std::sqrt(area / (4 * M_PI));
+  return volume / (4.0 / 3.0 * M_PI * R * R * R);
+}
+
+__attribute__((format(printf, 2, 3))) void say(bool on, const char* fmt, ...) {
+  if (!on) return;
+  va_list args;
+  va_start(args, fmt);
+  std::vfprintf(stderr, fmt, args);
+  va_end(args);
+}
+
+struct State {
+  std::string branch;
+  mesh::Points x;
+  minimizers::Report report;
+  ShapeMetrics metrics;
+  std::string shape;
+  core::EnergyTerms terms;
+  double area = 0, volume = 0;
+  bool stability_known = false;
+  Eigen::VectorXd eigenvalues;
+  Eigen::VectorXd lowest_mode;  // eigenvector of the lowest eigenvalue, if known
+  bool converged() const { return minimizers::converged(report.stop); }
+  bool unstable() const { return stability_known && eigenvalues.size() && eigenvalues[0] < 0; }
+};
+
+// The shape's side view: the section through the centroid containing the shortest principal
+// axis (the disc's or cup's axis) and the longest.
+void write_side_section(std::ostream& os, const std::string& prefix, const mesh::Surface& s) {
+  const Eigen::Vector3d c = s.x.rowwise().mean();
+  const Eigen::Matrix3Xd d = s.x.colwise() - c;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d * d.transpose());
+  const Eigen::Vector3d shortest = es.eigenvectors().col(0), middle = es.eigenvectors().col(1),
+                        longest = es.eigenvectors().col(2);
+  (void)shortest;
+  char line[200];
+  // u along the longest axis, v = normal x u along the shortest: the height.
+  for (const Segment& g : cross_section(s, c, middle, longest)) {
+    std::snprintf(line, sizeof line, "%s,%.6f,%.6f,%.6f,%.6f\n", prefix.c_str(), g[0].x() * 1e-3,
+                  g[0].y() * 1e-3, g[1].x() * 1e-3, g[1].y() * 1e-3);
+    os << line;
+  }
+}
+
+}  // namespace
+
+nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters& base,
+                             const std::vector<DeflationCase>& cases, const DeflationSettings& ds,
+                             const std::string& dir, const nlohmann::json& header) {
+  const mesh::Topology& topo = sphere.topology;
+  core::Parameters p0 = base;
+  p0.reference = core::Reference::per_link;  // in-plane energy referenced to the sphere
+  const double A0 = mesh::total_area(topo, sphere.x), V0 = mesh::enclosed_volume(topo, sphere.x);
+  const double V_final = ds.final_volume_fraction * V0;
+  // The other branch's start: the network mapped onto the biconcave Eq. 14 surface by equal
+  // areas (its volume, 94.1 um^3, is 0.644 of the sphere's: the paper's 65%).
+  const mesh::Points biconcave = mesh::map_equal_area(sphere, mesh::Eq14Surface::biconcave()).x;
+  nlohmann::json out = header;
+  out["sphere"] = {{"area_um2", A0 * 1e-6},
+                   {"volume_um3", V0 * 1e-9},
+                   {"final_volume_um3", V_final * 1e-9},
+                   {"final_reduced_volume", reduced_volume(A0, V_final)}};
+  out["classification"] =
+      "dimple depth (thickness - centre thickness) >= 0.1 thickness, then discocyte if the "
+      "dimple asymmetry |top - bottom| / (top + bottom) < 0.5, else stomatocyte; other: no "
+      "dimple (docs/studies.md)";
+
+  auto params_for = [&](const DeflationCase& c, double volume) {
+    core::Parameters p = p0;
+    p.k_bend_kBT = c.k_bend_kBT;
+    p.scale_wlc = base.scale_wlc * c.inplane_scale;
+    p.scale_plaquette = base.scale_plaquette * c.inplane_scale;
+    p.area_desired_nm2 = A0;
+    p.volume_desired_nm3 = volume;
+    return p;
+  };
+  const bool progress = ds.progress;
+  minimizers::Newton newton;  // one symbolic factorization for every relaxation
+
+  // Relaxes x at the final volume and measures it (and its stability if asked).
+  auto finish = [&](const DeflationCase& c, const std::string& branch, mesh::Points x,
+                    bool relax_first) {
+    const core::Parameters p = params_for(c, V_final);
+    const core::Energy energy(topo, p, sphere.x);
+    State s;
+    s.branch = branch;
+    RelaxSettings tight = ds.relax;
+    tight.tolerances.residual_rms_pN =
+        std::min(ds.relax.tolerances.residual_rms_pN, ds.final_residual_pN);
+    if (relax_first || tight.tolerances.residual_rms_pN < ds.relax.tolerances.residual_rms_pN)
+      s.report = relax(energy, x, tight, &newton);
+    s.x = std::move(x);
+    s.terms = energy.evaluate(s.x);
+    s.area = mesh::total_area(topo, s.x), s.volume = mesh::enclosed_volume(topo, s.x);
+    s.metrics = shape_metrics(topo, s.x);
+    s.shape = classify_shape(s.metrics);
+    if (ds.stability && s.terms.feasible) {
+      const minimizers::EnergyProblem problem(energy);
+      try {
+        const minimizers::Eigenpairs e =
+            minimizers::lowest_eigenpairs(problem, minimizers::flat(s.x), ds.eigenvalues);
+        s.stability_known = true;
+        s.eigenvalues = e.values;
+        s.lowest_mode = e.vectors.col(0);
+      } catch (const Error& err) {
+        say(progress, "deflate: eigenvalues of %s failed: %s\n", branch.c_str(), err.what());
+      }
+    }
+    char stability[96] = "";
+    if (s.stability_known)
+      std::snprintf(stability, sizeof stability, "  %s (lowest eigenvalue %.3e pN/nm)",
+                    s.unstable() ? "UNSTABLE" : "stable", s.eigenvalues[0]);
+    say(progress,
+        "deflate:   %-22s %-11s E %.8e pN nm  v %.4f  centre %.3f / %.3f um  asymmetry %.2f%s\n",
+        branch.c_str(), s.shape.c_str(), s.terms.total(), reduced_volume(s.area, s.volume),
+        s.metrics.center_thickness_um, s.metrics.thickness_um, s.metrics.dimple_asymmetry,
+        stability);
+    return s;
+  };
+  // An unstable state pushed along its lowest mode (largest vertex displacement
+  // mode_perturbation_nm) and relaxed: where it goes is the branch it decays to.
+  auto perturbed = [&](const DeflationCase& c, const State& s) {
+    mesh::Points dx = minimizers::points(s.lowest_mode);
+    const double m = dx.colwise().norm().maxCoeff();
+    mesh::Points x = s.x + (ds.mode_perturbation_nm / m) * dx;
+    return finish(c, s.branch + "+mode", std::move(x), true);
+  };
+  auto state_json = [&](const State& s) {
+    nlohmann::json j = {{"branch", s.branch},
+                        {"shape", s.shape},
+                        {"energy_pN_nm", energy_json(s.terms)},
+                        {"area_um2", s.area * 1e-6},
+                        {"volume_um3", s.volume * 1e-9},
+                        {"reduced_volume", reduced_volume(s.area, s.volume)},
+                        {"max_diameter_um", s.metrics.diameter_um},
+                        {"max_thickness_um", s.metrics.thickness_um},
+                        {"center_thickness_um", s.metrics.center_thickness_um},
+                        {"dimple_asymmetry", s.metrics.dimple_asymmetry},
+                        {"converged", s.converged() || s.report.solver.empty()}};
+    if (!s.report.solver.empty()) j["solver"] = report_json(s.report);
+    if (s.stability_known) {
+      j["lowest_eigenvalues_pN_per_nm"] =
+          std::vector<double>(s.eigenvalues.data(), s.eigenvalues.data() + s.eigenvalues.size());
+      j["stable"] = !s.unstable();
+    }
+    return j;
+  };
+
+  // Biconcave-branch stability per case, for Eq. 17's critical ratio.
+  struct Stability {
+    double k_bend;
+    bool stable_discocyte;  // relaxed from the biconcave start to a discocyte that is a minimum
+    double lowest;          // its lowest non-rigid eigenvalue (pN/nm)
+    std::string shape;
+    mesh::Points x;
+  };
+  std::vector<Stability> biconcave_stability;
+  auto lambda_eq17 = [&](const core::Parameters& p, double inplane) {
+    const core::Moduli m = core::homogenized_moduli(p);
+    const double mu = m.mu_uN_per_m.closed_form * 1e-6 * inplane;  // N/m
+    return m.kappa_J.closed_form / (mu * A0 * 1e-18);
+  };
+
+  auto case_name = [](const DeflationCase& c) {
+    char name[64];
+    std::snprintf(name, sizeof name, "kbend%g_inplane%g", c.k_bend_kBT, c.inplane_scale);
+    return std::string(name);
+  };
+  // Every state found, per case; the JSON and the sections are rebuilt from them after each
+  // case, so that an interrupted sweep keeps the cases done.
+  std::vector<std::vector<State>> found(cases.size());
+  auto emit = [&] {
+    out["cases"] = nlohmann::json::array();
+    std::ostringstream sections;
+    sections << "case,branch,u0_um,v0_um,u1_um,v1_um\n";
+    for (size_t i = 0; i < cases.size(); ++i) {
+      if (found[i].empty()) continue;
+      const DeflationCase& c = cases[i];
+      const std::vector<State>& states = found[i];
+      const std::string name = case_name(c);
+      // The ground state: the lowest energy among the converged states that are minima.
+      const State* ground = nullptr;
+      for (const State& s : states)
+        if (s.converged() && !s.unstable() && (!ground || s.terms.total() < ground->terms.total()))
+          ground = &s;
+      nlohmann::json cj = {{"name", name},
+                           {"k_bend_kBT", c.k_bend_kBT},
+                           {"inplane_scale", c.inplane_scale},
+                           {"lambda_eq17", lambda_eq17(params_for(c, V_final), c.inplane_scale)}};
+      if (ground) {
+        const nlohmann::json g = state_json(*ground);
+        for (const char* k : {"shape", "energy_pN_nm", "reduced_volume", "max_diameter_um",
+                              "max_thickness_um", "center_thickness_um", "branch"})
+          cj[k] = g[k];
+      } else {
+        cj["shape"] = "other";
+        cj["note"] = "no converged stable end state";
+      }
+      // Both branches, where both exist: the lowest energy of each shape class.
+      nlohmann::json by_shape = nlohmann::json::object();
+      for (const State& s : states)
+        if (s.converged() && !s.unstable() &&
+            (!by_shape.contains(s.shape) ||
+             s.terms.total() < by_shape[s.shape]["energy_pN_nm"].get<double>()))
+          by_shape[s.shape] = {{"energy_pN_nm", s.terms.total()}, {"branch", s.branch}};
+      cj["lowest_energy_by_shape"] = by_shape;
+      if (by_shape.contains("discocyte") && by_shape.contains("stomatocyte"))
+        cj["discocyte_minus_stomatocyte_pN_nm"] =
+            by_shape["discocyte"]["energy_pN_nm"].get<double>() -
+            by_shape["stomatocyte"]["energy_pN_nm"].get<double>();
+      nlohmann::json branches = nlohmann::json::array();
+      for (const State& s : states) {
+        branches.push_back(state_json(s));
+        write_side_section(sections, name + "," + s.branch, {topo, s.x});
+      }
+      cj["branches"] = branches;
+      out["cases"].push_back(cj);
+    }
+    const std::string text = out.dump(2);
+    write_atomically(dir + "/deflation.json", [&](std::ostream& os) { os << text << '\n'; });
+    write_atomically(dir + "/sections.csv", [&](std::ostream& os) { os << sections.str(); });
+  };
+  auto keep = [&](size_t i, State s) {
+    const std::string stem = dir + "/" + case_name(cases[i]) + "_" + s.branch;
+    mesh::write_vtp(stem + ".vtp", {topo, s.x}, {});
+    mesh::write_ply(stem + ".ply", {topo, s.x});  // for the renders of scripts/plot.py
+    found[i].push_back(std::move(s));
+  };
+
+  // Pass 1, per case: Eq. 16's deflation from the sphere, the biconcave start, and unstable
+  // states pushed along their unstable mode.
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const DeflationCase& c = cases[i];
+    say(progress, "deflate: case %s\n", case_name(c).c_str());
+    {
+      mesh::Points x = sphere.x;
+      std::mt19937_64 rng(ds.seed);
+      std::normal_distribution<double> normal(0.0, ds.start_perturbation_nm);
+      for (int k = 0; k < x.size(); ++k) x.data()[k] += normal(rng);
+      minimizers::Report last;
+      for (int k = 1; k <= ds.steps; ++k) {
+        const double V = V0 + (V_final - V0) * k / ds.steps;  // Eq. 16
+        const core::Energy energy(topo, params_for(c, V), sphere.x);
+        last = relax(energy, x, ds.relax, &newton);
+        say(progress, "deflate:   step %2d/%d  Omega %.2f um^3 (v %.3f)  %s in %d steps, %.1f s\n",
+            k, ds.steps, V * 1e-9, reduced_volume(A0, V), minimizers::to_string(last.stop),
+            last.iterations, last.wall_s);
+      }
+      State s = finish(c, "deflation", x, false);
+      if (s.report.solver.empty()) s.report = last;
+      keep(i, std::move(s));
+    }
+    keep(i, finish(c, "biconcave_start", biconcave, true));
+    {
+      const State& b = found[i].back();
+      if (c.inplane_scale == 1 && b.stability_known)
+        biconcave_stability.push_back({c.k_bend_kBT, b.shape == "discocyte" && !b.unstable(),
+                                       b.eigenvalues[0], b.shape, b.x});
+    }
+    for (size_t k = 0, n = found[i].size(); k < n; ++k)
+      if (found[i][k].unstable()) keep(i, perturbed(c, found[i][k]));
+    emit();
+  }
+  // Pass 2, the other branch where a case found only one: started from the nearest case's
+  // stable state of the missing class (same in-plane scale), so that both branches' energies
+  // can be compared where both are local minima.
+  auto has = [&](size_t i, const std::string& shape) {
+    for (const State& s : found[i])
+      if (s.shape == shape && s.converged() && !s.unstable()) return true;
+    return false;
+  };
+  for (size_t i = 0; i < cases.size(); ++i)
+    for (const std::string shape : {"discocyte", "stomatocyte"}) {
+      if (has(i, shape)) continue;
+      const State* seed = nullptr;
+      size_t from = 0;
+      double best = 1e300;
+      for (size_t j = 0; j < cases.size(); ++j) {
+        if (j == i || cases[j].inplane_scale != cases[i].inplane_scale) continue;
+        const double dist = std::abs(std::log(cases[j].k_bend_kBT / cases[i].k_bend_kBT));
+        for (const State& s : found[j])
+          if (s.shape == shape && s.converged() && !s.unstable() && dist < best)
+            seed = &s, from = j, best = dist;
+      }
+      if (!seed) continue;
+      say(progress, "deflate: case %s: the %s branch, from %s\n", case_name(cases[i]).c_str(),
+          shape.c_str(), case_name(cases[from]).c_str());
+      State s = finish(cases[i], "from_" + case_name(cases[from]), seed->x, true);
+      keep(i, std::move(s));
+      emit();
+    }
+  for (size_t i = 0; i < cases.size(); ++i)
+    say(progress, "deflate: %s: ground state %s\n", case_name(cases[i]).c_str(),
+        out["cases"][i]["shape"].get<std::string>().c_str());
+
+  // Eq. 17: the critical ratio where the biconcave branch stops being a local minimum, from the
+  // sign change of its lowest eigenvalue between two bending constants (in-plane unscaled),
+  // narrowed by bisection in log k_bend (each point relaxed from the stable neighbour's shape).
+  nlohmann::json critical = {{"method",
+                              "sign change of the lowest non-rigid Hessian eigenvalue of the "
+                              "biconcave branch, bisected in log k_bend"}};
+  std::sort(biconcave_stability.begin(), biconcave_stability.end(),
+            [](const Stability& a, const Stability& b) { return a.k_bend < b.k_bend; });
+  nlohmann::json samples = nlohmann::json::array();
+  for (const Stability& s : biconcave_stability)
+    samples.push_back({{"k_bend_kBT", s.k_bend},
+                       {"shape", s.shape},
+                       {"stable_discocyte", s.stable_discocyte},
+                       {"lowest_eigenvalue_pN_per_nm", s.lowest}});
+  critical["samples"] = samples;
+  const Stability* lo = nullptr;
+  const Stability* hi = nullptr;
+  for (size_t i = 0; i + 1 < biconcave_stability.size(); ++i)
+    if (!biconcave_stability[i].stable_discocyte && biconcave_stability[i + 1].stable_discocyte)
+      lo = &biconcave_stability[i], hi = &biconcave_stability[i + 1];
+  if (lo && hi && ds.stability) {
+    double k_lo = lo->k_bend, k_hi = hi->k_bend;
+    mesh::Points x_hi = hi->x;
+    for (int b = 0; b < ds.critical_bisections; ++b) {
+      const double k = std::sqrt(k_lo * k_hi);
+      const DeflationCase c{k, 1.0};
+      const State s = finish(c, "bisection", x_hi, true);
+      const bool stable_disc = s.stability_known && !s.unstable() && s.shape == "discocyte";
+      say(progress, "deflate: Eq. 17 bisection: k_bend %.1f kBT: %s\n", k,
+          stable_disc ? "stable discocyte" : "not a stable discocyte");
+      if (stable_disc)
+        k_hi = k, x_hi = s.x;
+      else
+        k_lo = k;
+    }
+    const double k = std::sqrt(k_lo * k_hi);
+    core::Parameters pc = params_for({k, 1.0}, V_final);
+    critical["k_bend_kBT"] = k;
+    critical["k_bend_bracket_kBT"] = {k_lo, k_hi};
+    critical["kappa_J"] = core::homogenized_moduli(pc).kappa_J.closed_form;
+    critical["lambda_eq17"] = lambda_eq17(pc, 1.0);
+    critical["lambda_eq17_bracket"] = {lambda_eq17(params_for({k_lo, 1.0}, V_final), 1.0),
+                                       lambda_eq17(params_for({k_hi, 1.0}, V_final), 1.0)};
+    say(progress,
+        "deflate: Eq. 17: the biconcave shape is a local minimum above k_bend ~ %.0f kBT "
+        "(lambda = %.3g)\n",
+        k, critical["lambda_eq17"].get<double>());
+  } else {
+    critical["note"] =
+        "no sign change between the cases: the biconcave branch is stable at every k_bend "
+        "sampled, or at none, or was not reached";
+  }
+  out["critical_eq17"] = critical;
+  const std::string text = out.dump(2);
+  write_atomically(dir + "/deflation.json", [&](std::ostream& os) { os << text << '\n'; });
+  return out;
+}
+
+}  // namespace erythro::studies

@@ -1,0 +1,71 @@
+#pragma once
+// The optical-tweezers study (paper Figs. 6-8): the force ramp, its observables and the cross
+// sections of the stretched cell.
+#include <Eigen/Core>
+#include <array>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/energy.hpp"
+#include "mesh/surface.hpp"
+#include "studies/experiment.hpp"
+#include "studies/relax.hpp"
+
+namespace erythro::studies {
+
+// Axial diameter |x_max(N+) - x_min(N-)| over the loaded vertices, and transverse diameter
+// 2 max sqrt(y^2 + z^2) about the centre of mass (paper, Figs. 6-8), in um. N+ and N- are told
+// apart by the sign of the loads' x force.
+struct Diameters {
+  double axial_um = 0, transverse_um = 0;
+};
+Diameters tweezers_diameters(const mesh::Points& x, const std::vector<core::PointLoad>& loads);
+
+struct RampSettings {
+  double force_max_pN = 200;
+  int steps = 10;                    // load steps after F = 0, evenly spaced
+  std::vector<double> snapshots_pN;  // forces at which to keep the shape and write VTK
+  RelaxSettings relax;               // solver and tolerances of each step
+  bool progress = true;              // one line per step on stderr
+  std::string label;                 // prefix of the progress lines
+};
+
+struct RampResult {
+  std::vector<TweezersPoint> curve;          // force and diameters per step (no error bars)
+  nlohmann::json steps;                      // per step: relax_summary + force and diameters
+  std::map<double, mesh::Points> snapshots;  // shapes at the snapshot forces
+  bool converged = true;                     // every step converged
+};
+
+// Ramps the total force F from 0 to force_max_pN on the N+ and N- vertices (the 5% at each end
+// along x of `start`), each step a quasi-static equilibrium warm-started from the last (one
+// Newton solver, so its symbolic factorization serves every step). After each step, `dir`
+// gets tweezers.csv rewritten atomically, so an interrupted ramp keeps the steps done, and at
+// each snapshot force stretch_<F>pN.vtp with the force per vertex.
+RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& reference,
+                         const core::Parameters& params, const RampSettings& settings,
+                         const std::string& dir);
+
+// The comparison with an experiment at each experimental force in the ramp's range: writes
+// dir/experiment.csv and returns the JSON summary (RMS and mean relative differences, points).
+nlohmann::json compare_with_experiment(const std::vector<TweezersPoint>& curve,
+                                       const std::vector<TweezersPoint>& experiment,
+                                       const std::string& experiment_file, const std::string& dir,
+                                       bool print);
+
+// The cross section of a closed surface by the plane through `point` with unit normal
+// `normal`: the segments where the triangles cross it, in the plane's coordinates (u, v) along
+// `u_axis` and normal x u_axis, measured from `point`.
+using Segment = std::array<Eigen::Vector2d, 2>;
+std::vector<Segment> cross_section(const mesh::Surface& surface, const Eigen::Vector3d& point,
+                                   const Eigen::Vector3d& normal, const Eigen::Vector3d& u_axis);
+
+// The three cross sections of a stretched cell through its centre of mass (the stretch axis is
+// x, the disc's axis y): "xy" (side view: length and thickness, the dimple), "xz" (the outline
+// seen along the disc axis) and "yz" (across the stretch axis). One CSV row per segment:
+// `prefix` (the caller's leading columns), plane, u0, v0, u1, v1 (um).
+void write_sections_csv(std::ostream& os, const std::string& prefix, const mesh::Surface& surface);
+
+}  // namespace erythro::studies
