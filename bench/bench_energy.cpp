@@ -3,6 +3,8 @@
 #include <benchmark/benchmark.h>
 
 #include "core/energy.hpp"
+#include "core/link_table.hpp"
+#include "core/units.hpp"
 #include "mesh/generators.hpp"
 #include "studies/network.hpp"
 
@@ -66,6 +68,28 @@ void BM_Term(benchmark::State& state) {
   state.SetLabel(labels[term]);
 }
 BENCHMARK(BM_Term)->DenseRange(0, 6)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// The link term alone (value+gradient, one thread) with each link law (core/link_laws.hpp):
+// 0 wlc (the fast path), 1 fene, 2 wlc_hardening, 3 tabulated (the WLC sampled on 1000 uniform
+// intervals up to 0.95 Lmax).
+void BM_LinkLaw(benchmark::State& state) {
+  const mesh::Surface& s = network(kDecimated28673);
+  core::Parameters p = core::Parameters::tweezers();
+  p.scale_plaquette = p.scale_bending = p.scale_surface = p.scale_volume = 0;
+  p.link_law = static_cast<core::LinkLaw>(state.range(0));
+  if (p.link_law == core::LinkLaw::tabulated) {
+    const core::kernels::Wlc w{core::units::kBT / p.p_nm, p.lmax_nm()};
+    std::vector<double> e(1001), f(1001);
+    for (int k = 0; k <= 1000; ++k) f[k] = w.tension(e[k] = 0.95 * p.lmax_nm() * k / 1000);
+    p.link_table = std::make_shared<const core::LinkTable>(e, f, "sampled WLC");
+  }
+  core::Energy e(s.topology, p, s.x);
+  e.set_threads(1);
+  mesh::Points g;
+  for (auto _ : state) benchmark::DoNotOptimize(e.evaluate(s.x, &g).value.data());
+  state.SetLabel(std::string(core::to_string(p.link_law)) + " links only");
+}
+BENCHMARK(BM_LinkLaw)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 }  // namespace
 

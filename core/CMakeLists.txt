@@ -1,6 +1,8 @@
 # erythro::core: the physics of Eq. 1 (element kernels, the summed Energy, homogenized moduli).
 add_library(erythro_core
   parameters.cpp
+  link_laws.cpp
+  link_table.cpp
   energy.cpp
   hessian.cpp
   moduli.cpp)

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 #include "core/units.hpp"
 #include "mesh/error.hpp"
@@ -27,10 +29,9 @@ double EnergyTerms::total() const {
 double stress_free_Cq(const Parameters& p) {
   // Energy per plaquette of the equilateral network under uniform dilation L = s L0: each
   // plaquette owns 3/2 links, so e(s) = 3/2 V(s L0) + C_q / (s^2 A0)^q. Stress-free at s = 1:
-  // 3/2 V'(L0) L0 = 2 q C_q / A0^q.
-  const kernels::Wlc w{units::kBT / p.p_nm, p.lmax_nm()};
+  // 3/2 V'(L0) L0 = 2 q C_q / A0^q. Only V'(L0) depends on the link law.
   const double A0 = std::sqrt(3.0) / 4.0 * p.L0_nm * p.L0_nm;
-  return 3.0 * w.tension(p.L0_nm) * p.L0_nm * std::pow(A0, p.q) / (4.0 * p.q);
+  return 3.0 * make_link_law(p).tension(p.L0_nm) * p.L0_nm * std::pow(A0, p.q) / (4.0 * p.q);
 }
 
 Energy::Energy(const mesh::Topology& topology, const Parameters& params,
@@ -61,7 +62,9 @@ Energy::Energy(const mesh::Topology& topology, const Parameters& params,
   volume_desired_ =
       p.volume_desired_nm3 ? *p.volume_desired_nm3 : mesh::enclosed_volume(topology, reference);
   kBT_over_p_ = units::kBT / p.p_nm;
-  lmax_ = p.lmax_nm();
+  law_ = make_link_law(p);
+  law_term_ = law_.force_scaled(p.scale_wlc);
+  lmax_ = law_.max_length();  // the WLC's is p.lmax_nm()
   Cq_ = stress_free_Cq(p);
   k_bend_ = p.k_bend_kBT * units::kBT * p.scale_bending;
   cos_t0_ = std::cos(p.theta0_deg * units::rad_per_deg);
@@ -72,18 +75,33 @@ Energy::Energy(const mesh::Topology& topology, const Parameters& params,
     // the same dilation condition as stress_free_Cq, each link shared by two plaquettes:
     // d/ds [sum_{i in alpha} V_i(s L0_i)/2 + C_alpha / (s^2 A0_alpha)^q] = 0 at s = 1, i.e.
     //   sum_{i in alpha} V_i'(L0_i) L0_i / 2 = 2 q C_alpha / A0_alpha^q.
+    // Link i follows the law stretched along its extension axis by s_i = L0_i / L0, so
+    // V_i'(L0_i) = V'(L0) > 0 whatever the law (for the WLC: the same p, Lmax_i = lmax_ratio L0_i).
     const auto& links = topology.links();
+    const bool wlc = p.link_law == LinkLaw::wlc;
     lmax_per_link_.resize(links.size());
-    inv_lmax_per_link_.resize(links.size());
+    if (wlc) {
+      inv_lmax_per_link_.resize(links.size());
+    } else {
+      ext_scale_.resize(links.size());
+      inv_ext_scale_.resize(links.size());
+    }
     std::vector<double> work(links.size());  // V_i'(L0_i) L0_i
     for (size_t i = 0; i < links.size(); ++i) {
       const double L0 = (reference.col(links[i][0]) - reference.col(links[i][1])).norm();
       if (!(L0 > 0))
         throw Error("energy: link " + std::to_string(i) +
                     " has zero length in the reference geometry");
-      lmax_per_link_[i] = p.lmax_ratio * L0;
-      inv_lmax_per_link_[i] = 1.0 / lmax_per_link_[i];
-      work[i] = kernels::Wlc{kBT_over_p_, lmax_per_link_[i]}.tension(L0) * L0;
+      if (wlc) {
+        lmax_per_link_[i] = p.lmax_ratio * L0;
+        inv_lmax_per_link_[i] = 1.0 / lmax_per_link_[i];
+        work[i] = kernels::Wlc{kBT_over_p_, lmax_per_link_[i]}.tension(L0) * L0;
+      } else {
+        ext_scale_[i] = L0 / p.L0_nm;
+        inv_ext_scale_[i] = p.L0_nm / L0;
+        lmax_per_link_[i] = ext_scale_[i] * lmax_;
+        work[i] = law_.tension(L0 * inv_ext_scale_[i]) * L0;
+      }
     }
     Cq_per_triangle_.resize(topology.num_triangles());
     for (int t = 0; t < topology.num_triangles(); ++t) {
@@ -102,6 +120,19 @@ Energy::Energy(const mesh::Topology& topology, const Parameters& params,
 
 void Energy::set_threads(int threads) {
   threads_ = std::clamp(threads, 1, kChunks);
+}
+
+void Energy::link_derivatives(int i, double L, double& tension, double& stiffness) const {
+  if (params_.link_law == LinkLaw::wlc) {
+    const kernels::Wlc w{kBT_over_p_ * params_.scale_wlc, link_lmax(i)};
+    w.eval(L, tension, &stiffness);
+  } else if (ext_scale_.empty()) {
+    law_term_.eval(L, tension, &stiffness);
+  } else {
+    // V_i(L) = s_i V(L / s_i): V_i' = V'(L / s_i), V_i'' = V''(L / s_i) / s_i.
+    law_term_.eval(L * inv_ext_scale_[i], tension, &stiffness);
+    stiffness *= inv_ext_scale_[i];
+  }
 }
 
 void Energy::build_chunks() {
@@ -155,6 +186,8 @@ struct Context {
   double* hinge_bend;                        // Eq. 15: b_h per hinge
   const double *Cq_t, *lmax_i, *inv_lmax_i;  // per element, or null for the global values
   double Cq, q, scale_plaquette, lmax, inv_lmax, wlc_prefactor, k_bend, cos_t0, sin_t0;
+  const kernels::AnyLinkLaw* law;   // the link law, scale_wlc applied
+  const double *ext_s, *inv_ext_s;  // per link s_i = L0_i / L0 (laws other than the WLC), or null
   bool on_wlc, on_plaq, on_bend, eq15;
 };
 
@@ -211,13 +244,53 @@ struct TriangleCoefficients {
   double c_surf = 0, c_vol = 0;
 };
 
-// Pass 2: links (Eq. 9) and hinges (Eq. 4 or 15; hinge i shares link i), gradients into the
-// chunk's window g (vertices from wlo), if g is not null. Each plaquette's vertex is opposite
-// exactly one of its links, so the loop also scatters the area and volume gradients of the
-// two plaquettes of each link to the two apexes c and d:
+// The link term of pass 2: V(L) and dV/dL of link i and 1/L, false outside the law's domain.
+// The WLC (Eq. 9), the paper's law and the default, has its own fast path: one division gives
+// both 1/L and 1/(1 - x).
+struct WlcLinkTerm {
+  const double *lmax_i, *inv_lmax_i;  // per link, or null for the global values
+  double lmax, inv_lmax, prefactor;
+  bool operator()(int i, double L, double& v, double& tension, double& inv_L) const {
+    const double xi = L * (inv_lmax_i ? inv_lmax_i[i] : inv_lmax);
+    if (!(xi < 1.0)) return false;
+    const double inv = 1.0 / (L * (1.0 - xi));
+    inv_L = inv * (1.0 - xi);
+    const kernels::Wlc w{prefactor, lmax_i ? lmax_i[i] : lmax};
+    v = w.at(xi, inv * L, tension);
+    return true;
+  }
+};
+// Any other law, with the per-link reference as a stretch of its extension axis:
+// V_i(L) = s_i V(L / s_i), dV_i/dL = V'(L / s_i).
+template <class Law>
+struct ScaledLinkTerm {
+  Law law;
+  const double *s_i, *inv_s_i;  // per link, or null for s_i = 1
+  double lmax;                  // the law's, before the per-link stretch
+  bool operator()(int i, double L, double& v, double& tension, double& inv_L) const {
+    inv_L = 1.0 / L;
+    if (!s_i) {
+      if (!(L < lmax)) return false;
+      v = law.eval(L, tension);
+      return true;
+    }
+    const double u = L * inv_s_i[i];
+    if (!(u < lmax)) return false;
+    v = s_i[i] * law.eval(u, tension);
+    return true;
+  }
+};
+
+// Pass 2: links (the link law, Eq. 9 by default) and hinges (Eq. 4 or 15; hinge i shares link
+// i), gradients into the chunk's window g (vertices from wlo), if g is not null. Each
+// plaquette's vertex is opposite exactly one of its links, so the loop also scatters the area
+// and volume gradients of the two plaquettes of each link to the two apexes c and d:
 //   dA_alpha/dx_c = n_alpha x e / 2,  dA_beta/dx_d = -n_beta x e / 2,  dOmega/dx = N/6.
-LinkSums links_and_hinges(const Context& k, int l0, int l1, Vec3* __restrict g, int wlo,
-                          double scale15, const TriangleCoefficients& tc) {
+// Instantiated per link law (links_and_hinges_with below).
+template <class LinkTerm>
+inline LinkSums links_and_hinges(const Context& k, const LinkTerm& link_term, int l0, int l1,
+                                 Vec3* __restrict g, int wlo, double scale15,
+                                 const TriangleCoefficients& tc) {
   const Vec3* __restrict x = k.x;
   const double* __restrict tri = k.tri;
   const mesh::Link* links = k.links;
@@ -240,17 +313,12 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, Vec3* __restrict g, 
     double inv_L;
     Vec3 ga = Vec3::Zero(), gb = Vec3::Zero();
     if (on_wlc) {
-      const double xi = L * (k.inv_lmax_i ? k.inv_lmax_i[i] : k.inv_lmax);
-      if (!(xi < 1.0)) {
+      double v, tension;
+      if (!link_term(i, L, v, tension, inv_L)) {
         s.bad = true;
         break;
       }
-      // One division gives both 1/L and 1/(1 - x).
-      const double inv = 1.0 / (L * (1.0 - xi));
-      inv_L = inv * (1.0 - xi);
-      const kernels::Wlc w{k.wlc_prefactor, k.lmax_i ? k.lmax_i[i] : k.lmax};
-      double tension;
-      s.wlc += w.at(xi, inv * L, tension);
+      s.wlc += v;
       ga = (-tension * inv_L) * e;  // dV/dxa = V'(L) (xa - xb)/L
       gb = -ga;
     } else {
@@ -311,6 +379,33 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, Vec3* __restrict g, 
     }
   }
   return s;
+}
+
+// Pass 2 for one link law, out of line: the element loop is inlined here with its link term as
+// a local object, so the term's constants stay in registers, and the WLC's loop compiles the
+// same whichever other laws exist (checked with bench/energy_instructions).
+template <class LinkTerm>
+[[gnu::noinline]] LinkSums links_and_hinges_with(const Context& k, const LinkTerm& term, int l0,
+                                                 int l1, Vec3* __restrict g, int wlo,
+                                                 double scale15, const TriangleCoefficients& tc) {
+  const LinkTerm local = term;
+  return links_and_hinges(k, local, l0, l1, g, wlo, scale15, tc);
+}
+
+// Pass 2 with the link term of the Energy's law.
+LinkSums links_and_hinges(const Context& k, int l0, int l1, Vec3* __restrict g, int wlo,
+                          double scale15, const TriangleCoefficients& tc) {
+  const auto& law = k.law->variant();
+  auto scaled = [&](const auto& w) {
+    using Law = std::decay_t<decltype(w)>;
+    const ScaledLinkTerm<Law> t{w, k.ext_s, k.inv_ext_s, w.max_length()};
+    return links_and_hinges_with(k, t, l0, l1, g, wlo, scale15, tc);
+  };
+  if (const auto* w = std::get_if<kernels::Fene>(&law)) return scaled(*w);
+  if (const auto* w = std::get_if<kernels::WlcHardening>(&law)) return scaled(*w);
+  if (const auto* w = std::get_if<kernels::Tabulated>(&law)) return scaled(*w);
+  const WlcLinkTerm t{k.lmax_i, k.inv_lmax_i, k.lmax, k.inv_lmax, k.wlc_prefactor};
+  return links_and_hinges_with(k, t, l0, l1, g, wlo, scale15, tc);
 }
 
 // Pass 3, Eq. 15 only: the dependence of its weights w_h = A_alpha A_beta and their mean on
@@ -379,6 +474,9 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
   k.lmax = lmax_;
   k.inv_lmax = 1.0 / lmax_;
   k.wlc_prefactor = kBT_over_p_ * params_.scale_wlc;  // V is linear in kBT/p
+  k.law = &law_term_;
+  k.ext_s = ext_scale_.empty() ? nullptr : ext_scale_.data();
+  k.inv_ext_s = inv_ext_scale_.empty() ? nullptr : inv_ext_scale_.data();
   k.k_bend = k_bend_;
   k.cos_t0 = cos_t0_;
   k.sin_t0 = sin_t0_;
@@ -535,11 +633,15 @@ std::string describe_infeasibility(const Energy& energy, const mesh::Points& x) 
              std::to_string(l[1]) + ") has zero length (coincident junctions)";
     if (energy.active(Term::wlc)) {
       const double lmax = energy.link_lmax(i);
-      if (!(L < lmax))
+      if (!(L < lmax)) {
+        const LinkLaw law = energy.parameters().link_law;
         return "link " + std::to_string(i) + " (" + std::to_string(l[0]) + "-" +
                std::to_string(l[1]) + ") has length " + std::to_string(L) +
-               " nm, at or beyond Lmax = " + std::to_string(lmax) +
-               " nm, where the WLC energy (Eq. 9) is infinite";
+               " nm, at or beyond Lmax = " + std::to_string(lmax) + " nm, where the " +
+               (law == LinkLaw::wlc ? std::string("WLC energy (Eq. 9)")
+                                    : std::string(to_string(law)) + " link energy") +
+               " is infinite";
+      }
     }
   }
   return {};

@@ -1,11 +1,13 @@
 #pragma once
 // The paper's free energy, Eq. 1, plus optical-tweezers dead loads:
-//   F = sum_links V_WLC(L_i) + sum_plaquettes C_q/A^q          (in-plane, Eqs. 7, 9)
+//   F = sum_links V(L_i) + sum_plaquettes C_q/A^q              (in-plane, Eqs. 7, 9)
 //     + F_bending (Eq. 4, or Eq. 15)                            (hinges)
 //     + F_surface constraint (Eq. 3) + F_volume constraint (Eq. 2)
 //     - sum_n f_n . x_n                                        (dead loads)
 // Terms that are switched off (scale 0, or zero modulus, or no loads) are not built and cost
-// nothing. Energies in pN nm, gradients dF/dx in pN.
+// nothing. Energies in pN nm, gradients dF/dx in pN. V is the link law of the parameters
+// (core/link_laws.hpp: the paper's WLC of Eq. 9 by default); Term::wlc is the link term
+// whatever its law.
 #include <array>
 #include <memory>
 #include <string>
@@ -13,6 +15,7 @@
 
 #include "core/hessian.hpp"
 #include "core/kernels.hpp"
+#include "core/link_laws.hpp"
 #include "core/parameters.hpp"
 #include "mesh/surface.hpp"
 
@@ -29,7 +32,7 @@ struct PointLoad {
 };
 
 // Energy by term; `feasible` is false (and total() is +inf) outside the energy's domain: a
-// link at or beyond Lmax, a plaquette of zero area, or non-finite positions.
+// link at or beyond its law's maximum length, a plaquette of zero area, or non-finite positions.
 struct EnergyTerms {
   std::array<double, kNumTerms> value{};
   bool feasible = true;
@@ -37,18 +40,20 @@ struct EnergyTerms {
   double total() const;
 };
 
-// C_q of Eq. 7 for an equilateral network of link length L0 (and WLC with contour length
-// Lmax), fixed by requiring that the network is stress-free at L0 (docs/model.md):
+// C_q of Eq. 7 for an equilateral network of link length L0 and the parameters' link law,
+// fixed by requiring that the network is stress-free at L0 (docs/model.md):
 //   C_q = 3 V'(L0) L0 A0^q / (4 q),   A0 = sqrt(3)/4 L0^2.
 double stress_free_Cq(const Parameters& p);
 
 class Energy {
  public:
   // `reference` supplies the desired area and volume when the parameters leave them unset and,
-  // with Reference::per_link, every link's stress-free length L0_i (Lmax_i = lmax_ratio L0_i)
-  // and every plaquette's C_q (the stress-free condition applied to that plaquette). The
-  // topology is referenced, not copied: it must outlive the Energy. Throws erythro::Error for
-  // invalid parameters or loads.
+  // with Reference::per_link, every link's stress-free length L0_i and every plaquette's C_q
+  // (the stress-free condition applied to that plaquette). Link i then follows the law with its
+  // extension axis scaled by s_i = L0_i / L0, V_i(L) = s_i V(L / s_i), so that its tension at
+  // L0_i is V'(L0) and its maximum length s_i Lmax (for the WLC: the same p, Lmax_i =
+  // lmax_ratio L0_i). The topology is referenced, not copied: it must outlive the Energy.
+  // Throws erythro::Error for invalid parameters or loads.
   Energy(const mesh::Topology& topology, const Parameters& params, const mesh::Points& reference,
          std::vector<PointLoad> loads = {});
 
@@ -69,8 +74,13 @@ class Energy {
   double area_desired() const { return area_desired_; }
   double volume_desired() const { return volume_desired_; }
   const std::vector<PointLoad>& loads() const { return loads_; }
-  // Contour length Lmax of link i (global, or lmax_ratio L0_i with Reference::per_link).
+  // Largest feasible length of link i under its law (the WLC's contour length Lmax, or
+  // s_i Lmax with Reference::per_link); the energy is +inf at and beyond it.
   double link_lmax(int i) const { return lmax_per_link_.empty() ? lmax_ : lmax_per_link_[i]; }
+  // The link law for a link of reference length L0 (unscaled by scale_wlc).
+  const kernels::AnyLinkLaw& link_law() const { return law_; }
+  // dV/dL and d2V/dL2 of link i at length L (0 < L < link_lmax(i)), scale_wlc applied.
+  void link_derivatives(int i, double L, double& tension, double& stiffness) const;
   // Threads used by evaluate() (at most the number of chunks); default: OpenMP's maximum.
   void set_threads(int threads);
 
@@ -83,7 +93,10 @@ class Energy {
   std::array<bool, kNumTerms> active_{};
   double area_desired_ = 0, volume_desired_ = 0;
   double kBT_over_p_ = 0, lmax_ = 0, Cq_ = 0, k_bend_ = 0, cos_t0_ = 1, sin_t0_ = 0;
+  kernels::AnyLinkLaw law_;       // the law at reference length L0
+  kernels::AnyLinkLaw law_term_;  // ... scaled by scale_wlc: what evaluate() sums
   std::vector<double> lmax_per_link_, inv_lmax_per_link_;  // Reference::per_link only
+  std::vector<double> ext_scale_, inv_ext_scale_;  // per_link with a law other than the WLC: s_i
   std::vector<double> Cq_per_triangle_;
   int threads_ = 1;
   mutable std::shared_ptr<const HessianPattern> pattern_;  // built on first use

@@ -149,7 +149,9 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
                                     (L0 * L0 * L0 * volume_desired_)
                               : 0.0;
 
-  // Links, Eq. 9: d2V/dxa2 = V'' u u^T + (V'/L)(I - u u^T); blocks +K at (a,a), (b,b), -K at (a,b).
+  // Links (the link law; Eq. 9 by default): d2V/dxa2 = V'' u u^T + (V'/L)(I - u u^T); blocks
+  // +K at (a,a), (b,b), -K at (a,b). The convex kind clamps both V'' and V'/L at 0 (the WLC,
+  // FENE and hardening laws have V'' > 0; a table whose force falls does not).
   if (on_wlc) {
     for (int i = 0; i < nl; ++i) {
       const auto& l = top.links()[i];
@@ -157,14 +159,15 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
       const V3 d = X(l[0]) - X(l[1]);
       const double L = d.norm();
       if (!(L > 0 && L < lmax)) return false;
-      const kernels::Wlc w{kBT_over_p_ * p.scale_wlc, lmax};
+      double tension, stiffness;
+      link_derivatives(i, L, tension, stiffness);
       Mat3 K;
       if (convex) {
         const V3 u = d / L;
         const Mat3 uu = u * u.transpose();
-        K = w.stiffness(L) * uu + std::max(w.tension(L) / L, 0.0) * (Mat3::Identity() - uu);
+        K = std::max(stiffness, 0.0) * uu + std::max(tension / L, 0.0) * (Mat3::Identity() - uu);
       } else {
-        K = kernels::link_hessian(w, Vec3(d), Vec3::Zero());
+        K = kernels::link_hessian(tension, stiffness, Vec3(d), Vec3::Zero());
       }
       Eigen::Matrix<double, 6, 6> h;
       h << K, -K, -K, K;

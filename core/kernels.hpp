@@ -16,6 +16,9 @@ using core::Vec3;
 // Worm-like-chain spectrin link, Eq. 9: V(L) = kBT Lmax/(4p) (3x^2 - 2x^3)/(1 - x), x = L/Lmax.
 // Its derivative is minus the Marko-Siggia force of Eq. 8:
 //   dV/dL = kBT/p [1/(4(1-x)^2) - 1/4 + x],   d2V/dL2 = kBT/(p Lmax) [1/(2(1-x)^3) + 1].
+// The other link laws (core/link_laws.hpp) share its interface: eval() gives V, dV/dL and
+// optionally d2V/dL2 from one set of expressions on [0, max_length()), and the law's two
+// rescalings (force axis, extension axis) return a law of the same kind.
 struct Wlc {
   double kBT_over_p;  // pN
   double lmax;        // nm
@@ -26,6 +29,13 @@ struct Wlc {
     return 0.25 * kBT_over_p * lmax * x * x * (3.0 - 2.0 * x) * r;
   }
   double at(double x, double& tension) const { return at(x, 1.0 / (1.0 - x), tension); }
+  // V(L), dV/dL and, if asked, d2V/dL2, for 0 <= L < Lmax.
+  double eval(double L, double& tension, double* stiffness = nullptr) const {
+    const double x = L / lmax, omx = 1.0 - x;
+    if (stiffness) *stiffness = kBT_over_p / lmax * (0.5 / (omx * omx * omx) + 1.0);
+    return at(x, 1.0 / omx, tension);
+  }
+  double max_length() const { return lmax; }
   double energy(double L) const {
     double t;
     return at(L / lmax, t);
@@ -36,19 +46,26 @@ struct Wlc {
     return t;
   }
   double stiffness(double L) const {  // d2V/dL2
-    const double omx = 1.0 - L / lmax;
-    return kBT_over_p / lmax * (0.5 / (omx * omx * omx) + 1.0);
+    double t, s;
+    eval(L, t, &s);
+    return s;
   }
+  // a f(L): V is linear in kBT/p.
+  Wlc force_scaled(double a) const { return {a * kBT_over_p, lmax}; }
+  // f(L/s), V -> s V(L/s): the same chain with contour length s Lmax.
+  Wlc extension_scaled(double s) const { return {kBT_over_p, s * lmax}; }
 };
 
-// Link element: value and gradient with respect to xa (the gradient at xb is its negative).
-// Returns false outside the WLC's domain (L >= Lmax), where the energy is +infinity.
-inline bool link(const Wlc& w, const Vec3& xa, const Vec3& xb, double& value, Vec3& grad_a) {
+// Link element: value and gradient with respect to xa (the gradient at xb is its negative), for
+// any link law. Returns false outside the law's domain (L >= max_length()), where the energy is
+// +infinity.
+template <class Law>
+inline bool link(const Law& w, const Vec3& xa, const Vec3& xb, double& value, Vec3& grad_a) {
   const Vec3 d = xa - xb;
   const double L = d.norm();
-  if (!(L < w.lmax)) return false;
+  if (!(L < w.max_length())) return false;
   double tension;
-  value = w.at(L / w.lmax, tension);
+  value = w.eval(L, tension);
   grad_a = L > 0 ? (tension / L) * d : Vec3::Zero();
   return true;
 }
@@ -94,13 +111,20 @@ inline Mat3 cross_matrix(const Vec3& v) {
 }
 
 // Link element: d2V/dxa2 = V'' u u^T + (V'/L)(I - u u^T), u = (xa - xb)/L; the blocks at (b, b)
-// are the same and those at (a, b), (b, a) their negative. Requires 0 < L < Lmax.
-inline Mat3 link_hessian(const Wlc& w, const Vec3& xa, const Vec3& xb) {
+// are the same and those at (a, b), (b, a) their negative. Requires 0 < L.
+inline Mat3 link_hessian(double tension, double stiffness, const Vec3& xa, const Vec3& xb) {
   const Eigen::Vector3d d = Eigen::Vector3d(xa - xb);
   const double L = d.norm();
   const Eigen::Vector3d u = d / L;
   const Mat3 uu = u * u.transpose();
-  return w.stiffness(L) * uu + (w.tension(L) / L) * (Mat3::Identity() - uu);
+  return stiffness * uu + (tension / L) * (Mat3::Identity() - uu);
+}
+// The same for a link law, at 0 < L < max_length().
+template <class Law>
+inline Mat3 link_hessian(const Law& w, const Vec3& xa, const Vec3& xb) {
+  double tension, stiffness;
+  w.eval((xa - xb).norm(), tension, &stiffness);
+  return link_hessian(tension, stiffness, xa, xb);
 }
 
 // Second derivatives of the area A of the counter-clockwise triangle (x0, x1, x2): block [k][j]

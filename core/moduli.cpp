@@ -3,9 +3,11 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <variant>
 
 #include "core/energy.hpp"
 #include "core/kernels.hpp"
+#include "core/link_laws.hpp"
 #include "core/units.hpp"
 #include "mesh/error.hpp"
 
@@ -42,18 +44,23 @@ double patch_energy_density(const Parameters& p, const Eigen::Matrix2d& F) {
   // any n x n periodic patch is that of one cell. Each element is evaluated by its kernel on its
   // deformed (unwrapped) geometry.
   const double L0 = p.L0_nm;
-  const kernels::Wlc w{units::kBT / p.p_nm * p.scale_wlc, p.lmax_nm()};
   const double C = stress_free_Cq(p) * p.scale_plaquette;
   const Vec3 o = in_plane(F, 0, 0), a1 = in_plane(F, L0, 0),
              a2 = in_plane(F, 0.5 * L0, 0.5 * kS3 * L0),
              a12 = in_plane(F, 1.5 * L0, 0.5 * kS3 * L0);
   double e = 0;
-  for (const Vec3& end : {a1, a2, Vec3(a2 - a1)}) {
-    double v;
-    Vec3 g;
-    if (!kernels::link(w, o, end, v, g)) return std::numeric_limits<double>::infinity();
-    e += v;
-  }
+  const bool feasible = std::visit(
+      [&](const auto& w) {
+        for (const Vec3& end : {a1, a2, Vec3(a2 - a1)}) {
+          double v;
+          Vec3 g;
+          if (!kernels::link(w, o, end, v, g)) return false;
+          e += v;
+        }
+        return true;
+      },
+      make_link_law(p).force_scaled(p.scale_wlc).variant());
+  if (!feasible) return std::numeric_limits<double>::infinity();
   // Up plaquette (o, a1, a2) and down plaquette (a1, a1+a2, a2), counter-clockwise.
   e += kernels::plaquette_energy(C, p.q, 0.5 * kernels::area_normal(o, a1, a2).norm());
   e += kernels::plaquette_energy(C, p.q, 0.5 * kernels::area_normal(a1, a12, a2).norm());
@@ -106,7 +113,8 @@ Moduli homogenized_moduli(const Parameters& p) {
   const double C22 = second_derivative([&](double s) { return W(0, s); }, h);
   const double C12 = mixed_derivative(W, h);
 
-  const kernels::Wlc w{units::kBT / p.p_nm * p.scale_wlc, p.lmax_nm()};
+  // Closed forms from the link law's V'(L0) and V''(L0), whatever the law.
+  const kernels::AnyLinkLaw w = make_link_law(p).force_scaled(p.scale_wlc);
   const double V1 = w.tension(p.L0_nm) / p.L0_nm, V2 = w.stiffness(p.L0_nm);
   const double mu_cf = kS3 / 4.0 * (3.0 * V1 + V2);
   const double K_cf = kS3 / 2.0 * ((2.0 * p.q + 1.0) * V1 + V2);

@@ -4,9 +4,12 @@
 // "Measured" values come from the code's own element kernels: the in-plane energy density
 // W(F) of a flat periodic equilateral patch (link length L0) under homogeneous deformations F,
 // and the hinge energy of a flat lattice laid on a quadratic height field z = x^T c x / 2.
-// Second derivatives are central differences with Richardson extrapolation.
+// Second derivatives are central differences with Richardson extrapolation (error O(h^4) for a
+// smooth law; O(h), h = 1e-3 the strain step, where V''' jumps at L0: a tabulated law with a
+// knot at L0, or wlc_hardening with n = 3 and L_h = L0).
 //
-// Closed forms, for V the WLC of Eq. 9 at L0 and q the plaquette exponent:
+// Closed forms, for V the link law at L0 (the WLC of Eq. 9 by default, or any of
+// core/link_laws.hpp) and q the plaquette exponent:
 //   mu = sqrt(3)/4 (3 V'/L0 + V''),   K = sqrt(3)/2 ((2q+1) V'/L0 + V''),
 //   E = 4 K mu / (K + mu),   nu = (K - mu) / (K + mu),
 //   kappa_c = sqrt(3)/2 k,   kappa_g = -2/sqrt(3) k,

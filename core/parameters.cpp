@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/link_laws.hpp"
+#include "core/link_table.hpp"
 #include "mesh/error.hpp"
 
 namespace erythro::core {
@@ -25,6 +27,9 @@ Parameters Parameters::coarse_grained(double L0) const {
   c.k_volume = k_volume * s * s * s;
   // The same spontaneous curvature: the angle between neighbouring plaquettes grows with L0.
   c.theta0_deg = theta0_deg * s;
+  // The tabulated link law's curve, f(L) -> s f(L/s) (both axes; the other laws follow from p,
+  // L0 and lmax_ratio, and FENE's k is kept).
+  c.link_table_scale = link_table_scale * s;
   return c;
 }
 
@@ -61,6 +66,47 @@ void Parameters::validate() const {
                                                    {"scale_surface", scale_surface},
                                                    {"scale_volume", scale_volume}};
   for (const auto& [name, s] : scales) require(finite(s) && s >= 0, name, s, "must be >= 0");
+
+  // Link-law parameters (checked whichever law is chosen: a bad value is an error even where
+  // it is not used).
+  if (fene_k_pN_per_nm)
+    require(finite(*fene_k_pN_per_nm) && *fene_k_pN_per_nm > 0, "fene_k", *fene_k_pN_per_nm,
+            "the FENE spring constant must be positive (pN/nm)");
+  require(finite(hardening_onset_ratio) && hardening_onset_ratio > 0 &&
+              hardening_onset_ratio < lmax_ratio,
+          "hardening_onset_ratio", hardening_onset_ratio,
+          "L_h/L0 must lie in (0, lmax_ratio): the hardening must start below Lmax");
+  require(finite(hardening_beta) && hardening_beta >= 0, "hardening_beta", hardening_beta,
+          "the hardening amplitude must be >= 0 (in units of kBT/p)");
+  require(hardening_exponent >= 3 && hardening_exponent <= 12, "hardening_exponent",
+          hardening_exponent,
+          "must be an integer from 3 (the least for which V is C2 at L_h) to 12");
+  require(finite(link_table_scale) && link_table_scale > 0, "link_table_scale", link_table_scale,
+          "the table's axis scale must be positive");
+  if (link_law == LinkLaw::tabulated) {
+    if (!link_table)
+      throw Error(
+          "parameter link_table is not set: the tabulated link law needs a force-extension "
+          "table (core::read_link_table_csv)");
+    const double lmax = link_table_scale * link_table->max_extension_nm();
+    if (!(L0_nm < lmax)) {
+      std::ostringstream os;
+      os << "parameter L0 = " << L0_nm << " is out of range: it must be shorter than the largest "
+         << "extension of the link table " << link_table->source() << " (" << lmax
+         << " nm, scaled by link_table_scale = " << link_table_scale << ")";
+      throw Error(os.str());
+    }
+    // The stress-free C_q (Eq. 7; core/energy.hpp) balances the links' tension at L0 by the
+    // plaquettes' pressure, which needs a positive tension.
+    const double f0 = make_link_law(*this).tension(L0_nm);
+    if (!(f0 > 0)) {
+      std::ostringstream os;
+      os << "parameter link_table (" << link_table->source() << ") is out of range: its force at "
+         << "L0 = " << L0_nm << " nm is " << f0 << " pN; the stress-free reference (Eq. 7) needs "
+         << "a link in tension at L0";
+      throw Error(os.str());
+    }
+  }
 }
 
 const char* to_string(BendingModel b) {
@@ -68,6 +114,15 @@ const char* to_string(BendingModel b) {
 }
 const char* to_string(Reference r) {
   return r == Reference::global ? "global" : "per_link";
+}
+const char* to_string(LinkLaw l) {
+  static const char* names[] = {"wlc", "fene", "wlc_hardening", "tabulated"};
+  return names[static_cast<int>(l)];
+}
+std::optional<LinkLaw> link_law_from_string(std::string_view name) {
+  for (LinkLaw l : {LinkLaw::wlc, LinkLaw::fene, LinkLaw::wlc_hardening, LinkLaw::tabulated})
+    if (name == to_string(l)) return l;
+  return std::nullopt;
 }
 
 }  // namespace erythro::core

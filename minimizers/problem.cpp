@@ -64,6 +64,8 @@ double EnergyProblem::max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& 
       const auto& l = top.links()[i];
       const Eigen::Vector3d e = x.segment<3>(3 * l[1]) - x.segment<3>(3 * l[0]);
       const Eigen::Vector3d de = d.segment<3>(3 * l[1]) - d.segment<3>(3 * l[0]);
+      // The link law's maximum length (the WLC's contour length Lmax, a FENE's Lmax, a table's
+      // last extension; per link with Reference::per_link).
       const double lmax = energy_.link_lmax(i);
       // |e + t de|^2 < Lmax^2.
       t = std::min(

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <optional>
 
+#include "core/link_laws.hpp"
+#include "core/link_table.hpp"
 #include "mesh/error.hpp"
 
 namespace erythro::studies {
@@ -32,6 +34,10 @@ const NumericFlag kNumericFlags[] = {
     {"--scale-surface", "scale of the surface constraint (0 = off) [1]", true},
     {"--scale-volume", "scale of the volume constraint (0 = off) [1]", true},
     {"--scale-inplane", "scale of both in-plane terms, WLC and plaquette [1]", false},
+    {"--fene-k", "FENE spring constant k (pN/nm) [matched to the WLC's shear modulus]", false},
+    {"--hardening-onset", "wlc_hardening: onset L_h / L0 [1]", false},
+    {"--hardening-beta", "wlc_hardening: stiffening strength beta (units of kBT/p) [87]", false},
+    {"--hardening-exponent", "wlc_hardening: exponent n, integer 3 to 12 [4]", false},
 };
 }  // namespace
 
@@ -46,6 +52,15 @@ void ParameterFlags::add_to(CLI::App& app, Scope scope) {
   for (const auto& f : kNumericFlags)
     if (network || !f.network_only)
       options_[f.flag] = app.add_option(f.flag, values_[f.flag], f.help)->group("Model parameters");
+  options_["--link-law"] =
+      app.add_option("--link-law", link_law_,
+                     "spectrin link law: wlc (Eqs. 8-9), fene, wlc_hardening or tabulated [wlc]")
+          ->check(CLI::IsMember({"wlc", "fene", "wlc_hardening", "tabulated"}))
+          ->group("Model parameters");
+  options_["--link-table"] =
+      app.add_option("--link-table", link_table_,
+                     "tabulated link law: force-extension CSV (extension_nm, force_pN)")
+          ->group("Model parameters");
   if (!network) return;
   options_["--bending"] = app.add_option("--bending", bending_, "bending energy: eq4 or eq15 [eq4]")
                               ->check(CLI::IsMember({"eq4", "eq15"}))
@@ -126,6 +141,32 @@ core::Parameters ParameterFlags::resolve(const Scene& scene) const {
   if (auto v = value("--scale-bending")) p.scale_bending = *v;
   if (auto v = value("--scale-surface")) p.scale_surface = *v;
   if (auto v = value("--scale-volume")) p.scale_volume = *v;
+  if (auto v = value("--fene-k")) p.fene_k_pN_per_nm = *v;
+  if (auto v = value("--hardening-onset")) p.hardening_onset_ratio = *v;
+  if (auto v = value("--hardening-beta")) p.hardening_beta = *v;
+  if (auto v = value("--hardening-exponent")) {
+    if (*v != std::round(*v))
+      throw Error("--hardening-exponent must be an integer, not " + std::to_string(*v));
+    p.hardening_exponent = static_cast<int>(*v);
+  }
+  if (auto l = text("--link-law", link_law_)) {
+    const std::optional<core::LinkLaw> law = core::link_law_from_string(*l);
+    if (!law)
+      throw Error(scene.path() +
+                  ": parameters.link_law must be wlc, fene, wlc_hardening or "
+                  "tabulated, not \"" +
+                  *l + "\"");
+    p.link_law = *law;
+  }
+  {
+    // A table path from the scene is relative to the scene file.
+    const std::optional<std::string> from_scene = scene.file("parameters.link_table");
+    const std::optional<std::string> table =
+        given("--link-table") ? std::optional<std::string>(link_table_) : from_scene;
+    if (table) p.link_table = core::read_link_table_csv(*table);
+    if (p.link_law == core::LinkLaw::tabulated && !p.link_table)
+      throw Error("--link-law tabulated needs a force-extension table (--link-table FILE)");
+  }
   if (options_.count("--bending"))
     if (auto b = text("--bending", bending_)) {
       if (*b != "eq4" && *b != "eq15")
@@ -173,6 +214,7 @@ nlohmann::json to_json(const core::Parameters& p) {
                       {"k_surface", p.k_surface},
                       {"k_volume", p.k_volume},
                       {"bending", core::to_string(p.bending)},
+                      {"link_law", core::to_string(p.link_law)},
                       {"reference", core::to_string(p.reference)},
                       {"scale",
                        {{"wlc", p.scale_wlc},
@@ -180,6 +222,13 @@ nlohmann::json to_json(const core::Parameters& p) {
                         {"bending", p.scale_bending},
                         {"surface", p.scale_surface},
                         {"volume", p.scale_volume}}}};
+  if (p.link_law == core::LinkLaw::fene)
+    j["fene_k_pN_per_nm"] = p.fene_k_pN_per_nm ? *p.fene_k_pN_per_nm : core::fene_matched_k(p);
+  if (p.link_law == core::LinkLaw::wlc_hardening)
+    j["hardening"] = {{"onset_ratio", p.hardening_onset_ratio},
+                      {"beta", p.hardening_beta},
+                      {"exponent", p.hardening_exponent}};
+  if (p.link_law == core::LinkLaw::tabulated) j["link_table_scale"] = p.link_table_scale;
   if (p.area_desired_nm2) j["area_desired_nm2"] = *p.area_desired_nm2;
   if (p.volume_desired_nm3) j["volume_desired_nm3"] = *p.volume_desired_nm3;
   return j;

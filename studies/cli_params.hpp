@@ -21,7 +21,8 @@ class ParameterFlags {
   // bending parameters; commands that evaluate a closed network take all of them.
   enum class Scope { lattice, network };
   // Registers --preset, --L0, --lmax-ratio, --p, --q, --k-bend, --theta0, --scale-wlc,
-  // --scale-plaquette, --scale-bending and --scale-inplane; with Scope::network also
+  // --scale-plaquette, --scale-bending, --scale-inplane, --link-law, --link-table, --fene-k and
+  // --hardening-*; with Scope::network also
   // --k-surface, --k-volume, --area, --volume, --scale-surface, --scale-volume, --bending and
   // --reference.
   void add_to(CLI::App& app, Scope scope = Scope::network);
@@ -35,7 +36,7 @@ class ParameterFlags {
   bool given(const std::string& flag) const;
 
  private:
-  std::string default_preset_, preset_, bending_, reference_;
+  std::string default_preset_, preset_, bending_, reference_, link_law_, link_table_;
   std::map<std::string, double> values_;
   std::map<std::string, CLI::Option*> options_;
 };

@@ -877,3 +877,34 @@ TEST_F(Cli, DeflateReachesTheTargetVolumeAndClassifiesEveryState) {
   }
   EXPECT_TRUE(fs::exists(file("d/sections.csv")));
 }
+
+TEST_F(Cli, LinkLawFlagsAndSceneKeys) {
+  auto mu = [&](const Args& extra) {
+    return run_json(concat({"moduli", "--json"}, extra))["mu_uN_per_m"]["measured"].get<double>();
+  };
+  const double wlc = mu({});
+  // Hardening from L_h = L0 leaves the small-strain moduli those of the WLC; FENE's unset k is
+  // matched to the WLC's shear modulus; a FENE of twice that k is twice as stiff.
+  EXPECT_NEAR(mu({"--link-law", "wlc_hardening"}) / wlc, 1.0, 1e-6);
+  EXPECT_NEAR(mu({"--link-law", "fene"}) / wlc, 1.0, 1e-6);
+  const double k = 2 * 0.004091;
+  EXPECT_NEAR(mu({"--link-law", "fene", "--fene-k", exact(k)}) / wlc, 2.0, 2e-3);
+  // A tabulated law needs its table; a bad table names its file and line.
+  const Result r = run_failing({"moduli", "--link-law", "tabulated"});
+  EXPECT_THAT(r.err, HasSubstr("--link-table"));
+  std::ofstream(file("t.csv")) << "extension_nm,force_pN\n0,0\n10,x\n";
+  const Result t =
+      run_failing({"moduli", "--link-law", "tabulated", "--link-table", file("t.csv")});
+  EXPECT_THAT(t.err, HasSubstr("t.csv:3"));
+  // In a scene: the law by name, checked.
+  std::ofstream(file("s.toml")) << "study = \"stretch\"\n[parameters]\nlink_law = \"fen\"\n";
+  const Result s = run_failing({"stretch", "--scene", file("s.toml"), "--out", file("never")});
+  EXPECT_THAT(s.err,
+              HasSubstr("parameters.link_law must be wlc, fene, wlc_hardening or tabulated"));
+  std::ofstream(file("h.toml")) << "study = \"stretch\"\n[parameters]\nlink_law = "
+                                   "\"wlc_hardening\"\nhardening_beta = 30\n";
+  const json d = json::parse(
+      run({"stretch", "--scene", file("h.toml"), "--out", file("never"), "--dry-run"}).out);
+  EXPECT_EQ(d["parameters"]["link_law"], "wlc_hardening");
+  EXPECT_EQ(d["parameters"]["hardening"]["beta"].get<double>(), 30.0);
+}
