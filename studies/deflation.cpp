@@ -62,9 +62,8 @@ void write_side_section(std::ostream& os, const std::string& prefix, const mesh:
   const Eigen::Vector3d c = s.x.rowwise().mean();
   const Eigen::Matrix3Xd d = s.x.colwise() - c;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d * d.transpose());
-  const Eigen::Vector3d shortest = es.eigenvectors().col(0), middle = es.eigenvectors().col(1),
-                        longest = es.eigenvectors().col(2);
-  (void)shortest;
+  // Eigenvalues ascending: column 1 is the middle axis (the section's normal), 2 the longest.
+  const Eigen::Vector3d middle = es.eigenvectors().col(1), longest = es.eigenvectors().col(2);
   char line[200];
   // u along the longest axis, v = normal x u along the shortest: the height.
   for (const Segment& g : cross_section(s, c, middle, longest)) {
