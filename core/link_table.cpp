@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "mesh/csv.hpp"
 #include "mesh/error.hpp"
 
 namespace erythro::core {
@@ -100,27 +101,13 @@ int LinkTable::interval(double u) const {
   return k;
 }
 
-namespace {
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  for (std::string c; std::getline(ss, c, ',');) {
-    const auto b = c.find_first_not_of(" \t\r"), e = c.find_last_not_of(" \t\r");
-    cells.push_back(b == std::string::npos ? "" : c.substr(b, e - b + 1));
-  }
-  return cells;
-}
-
-}  // namespace
-
 std::shared_ptr<const LinkTable> read_link_table_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the link force-extension table");
   std::string line;
   if (!std::getline(in, line))
     throw Error(path + ": empty file, expected a CSV header with extension_nm and force_pN");
-  const std::vector<std::string> header = split(line);
+  const std::vector<std::string> header = split_csv_line(line);
   const char* names[2] = {"extension_nm", "force_pN"};
   size_t col[2] = {0, 0};
   for (int k = 0; k < 2; ++k) {
@@ -134,7 +121,7 @@ std::shared_ptr<const LinkTable> read_link_table_csv(const std::string& path) {
   int previous_line = 0;
   for (int line_no = 2; std::getline(in, line); ++line_no) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> cells = split(line);
+    const std::vector<std::string> cells = split_csv_line(line);
     const std::string where = path + ":" + std::to_string(line_no) + ": ";
     double v[2];
     for (int k = 0; k < 2; ++k) {

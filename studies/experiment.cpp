@@ -6,30 +6,17 @@
 #include <fstream>
 #include <sstream>
 
+#include "mesh/csv.hpp"
 #include "mesh/error.hpp"
 
 namespace erythro::studies {
-
-namespace {
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  for (std::string c; std::getline(ss, c, ',');) {
-    const auto b = c.find_first_not_of(" \t\r"), e = c.find_last_not_of(" \t\r");
-    cells.push_back(b == std::string::npos ? "" : c.substr(b, e - b + 1));
-  }
-  return cells;
-}
-
-}  // namespace
 
 std::vector<TweezersPoint> read_tweezers_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the experiment file");
   std::string line;
   if (!std::getline(in, line)) throw Error(path + ": empty file, expected a CSV header");
-  const std::vector<std::string> header = split(line);
+  const std::vector<std::string> header = split_csv_line(line);
   const std::array<const char*, 5> names = {"force_pN", "axial_um", "axial_err_um", "transverse_um",
                                             "transverse_err_um"};
   std::array<size_t, 5> col{};
@@ -41,7 +28,7 @@ std::vector<TweezersPoint> read_tweezers_csv(const std::string& path) {
   std::vector<TweezersPoint> points;
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> cells = split(line);
+    const std::vector<std::string> cells = split_csv_line(line);
     std::array<double, 5> v{};
     for (size_t k = 0; k < names.size(); ++k) {
       const std::string where = path + ":" + std::to_string(number) + ": ";
