@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "mesh/atomic_file.hpp"
+#include "mesh/network_stats.hpp"
 
 namespace erythro::mesh {
 namespace {
@@ -523,15 +524,19 @@ void put(std::ostream& os, const Eigen::Vector3d& p) {
   put(os, p[2]);
 }
 
+void check_finite_points(const std::string& path, const Points& x) {
+  for (int v = 0; v < x.cols(); ++v)
+    if (!x.col(v).allFinite())
+      throw Error("cannot write " + path + ": vertex " + str(v) + " has a non-finite coordinate");
+}
+
 // Surface is a plain struct whose positions callers move: refuse to write what no reader
 // would accept back.
 void check_writable(const std::string& path, const Surface& s) {
   if (s.x.cols() != s.topology.num_vertices())
     throw Error("cannot write " + path + ": " + str(s.x.cols()) + " positions for " +
                 str(s.topology.num_vertices()) + " vertices");
-  for (int v = 0; v < s.x.cols(); ++v)
-    if (!s.x.col(v).allFinite())
-      throw Error("cannot write " + path + ": vertex " + str(v) + " has a non-finite coordinate");
+  check_finite_points(path, s.x);
 }
 
 template <class T>
@@ -604,6 +609,68 @@ void put_array(std::ostream& os, const char* type, const std::string& name, int 
   os << "        </DataArray>\n";
 }
 
+// VTK cells of one kind, each a run of point indices (VTK's connectivity + offsets arrays).
+struct VtkCells {
+  std::vector<int64_t> connectivity, offsets;
+  template <class Indices>
+  void add(const Indices& points) {
+    connectivity.insert(connectivity.end(), points.begin(), points.end());
+    offsets.push_back(static_cast<int64_t>(connectivity.size()));
+  }
+  size_t size() const { return offsets.size(); }
+};
+
+// One PolyData piece: points with the built-in "degree" and the caller's fields, then the
+// cells. VTK numbers cells verts first, then lines, strips and polys; the cell data (built-in
+// "area_nm2" of the polys when `area` is filled, and the caller's fields) follow that order.
+struct VtkPiece {
+  VtkPiece(const Points& x, const std::vector<int>& degree, const std::vector<Field>& point_fields,
+           const std::vector<Field>& cell_fields)
+      : x(x), degree(degree), point_fields(point_fields), cell_fields(cell_fields) {}
+  const Points& x;
+  const std::vector<int>& degree;
+  const std::vector<Field>& point_fields;
+  const std::vector<Field>& cell_fields;
+  VtkCells verts, lines, polys;
+  std::vector<double> area;
+};
+
+void put_cells(std::ostream& os, const char* tag, const VtkCells& cells) {
+  if (cells.size() == 0) return;
+  os << "      <" << tag << ">\n";
+  put_array(os, "Int64", "connectivity", 1, cells.connectivity);
+  put_array(os, "Int64", "offsets", 1, cells.offsets);
+  os << "      </" << tag << ">\n";
+}
+
+void put_piece(std::ostream& os, const VtkPiece& p) {
+  const size_t nv = p.x.cols();
+  const std::vector<double> points(p.x.data(), p.x.data() + 3 * nv);
+  os << "<?xml version=\"1.0\"?>\n"
+     << "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+     << "  <PolyData>\n"
+     << "    <Piece NumberOfPoints=\"" << nv << "\" NumberOfVerts=\"" << p.verts.size()
+     << "\" NumberOfLines=\"" << p.lines.size() << "\" NumberOfStrips=\"0\" NumberOfPolys=\""
+     << p.polys.size() << "\">\n"
+     << "      <PointData Scalars=\"degree\">\n";
+  put_array(os, "Int32", "degree", 1, p.degree);
+  for (const Field& f : p.point_fields) put_array(os, "Float64", f.name, f.components, f.values);
+  os << "      </PointData>\n";
+  if (!p.area.empty() || !p.cell_fields.empty()) {
+    os << "      <CellData" << (p.area.empty() ? "" : " Scalars=\"area_nm2\"") << ">\n";
+    if (!p.area.empty()) put_array(os, "Float64", "area_nm2", 1, p.area);
+    for (const Field& f : p.cell_fields) put_array(os, "Float64", f.name, f.components, f.values);
+    os << "      </CellData>\n";
+  }
+  os << "      <Points>\n";
+  put_array(os, "Float64", "", 3, points);
+  os << "      </Points>\n";
+  put_cells(os, "Verts", p.verts);
+  put_cells(os, "Lines", p.lines);
+  put_cells(os, "Polys", p.polys);
+  os << "    </Piece>\n  </PolyData>\n</VTKFile>\n";
+}
+
 }  // namespace
 
 void write_off(const std::string& path, const Surface& surface) {
@@ -663,33 +730,74 @@ void write_vtp(const std::string& path, const Surface& surface,
   check_fields(path, point_fields, nv, "vertices", "degree");
   check_fields(path, cell_fields, nt, "triangles", "area_nm2");
 
-  std::vector<double> area, points(surface.x.data(), surface.x.data() + 3 * nv);
-  std::vector<int64_t> connectivity, offsets;
+  VtkPiece piece{surface.x, top.degree(), point_fields, cell_fields};
   for (const Triangle& t : top.triangles()) {
     const Eigen::Vector3d p0 = surface.x.col(t[0]), p1 = surface.x.col(t[1]),
                           p2 = surface.x.col(t[2]);
-    area.push_back(0.5 * (p1 - p0).cross(p2 - p0).norm());
-    connectivity.insert(connectivity.end(), t.begin(), t.end());
-    offsets.push_back(static_cast<int64_t>(connectivity.size()));
+    piece.area.push_back(0.5 * (p1 - p0).cross(p2 - p0).norm());
+    piece.polys.add(t);
+  }
+  write_atomically(path, [&](std::ostream& os) { put_piece(os, piece); });
+}
+
+// ---------------------------------------------------------------------------------------------
+// Network outputs (declared in mesh/network_stats.hpp)
+
+void write_links_vtp(const std::string& path, const Points& x, const std::vector<Link>& links,
+                     const std::vector<Field>& point_fields) {
+  const size_t nv = x.cols();
+  check_finite_points(path, x);
+  check_fields(path, point_fields, nv, "points", "degree");
+  std::vector<int> degree(nv, 0);
+  for (size_t l = 0; l < links.size(); ++l) {
+    const auto [a, b] = links[l];
+    if (a < 0 || static_cast<size_t>(a) >= nv || b < 0 || static_cast<size_t>(b) >= nv)
+      throw Error("cannot write " + path + ": link " + str(l) + " (" + str(a) + ", " + str(b) +
+                  ") has a vertex index out of range (there are " + str(nv) + " points)");
+    if (a == b)
+      throw Error("cannot write " + path + ": link " + str(l) + " joins a point to itself");
+    ++degree[a];
+    ++degree[b];
+  }
+  const std::vector<Field> no_cell_fields;
+  VtkPiece piece{x, degree, point_fields, no_cell_fields};
+  for (size_t v = 0; v < nv; ++v) piece.verts.add(std::array<int, 1>{static_cast<int>(v)});
+  for (const Link& l : links) piece.lines.add(l);
+  write_atomically(path, [&](std::ostream& os) { put_piece(os, piece); });
+}
+
+void write_vertices_csv(const std::string& path, const Points& x,
+                        const std::vector<std::pair<std::string, std::vector<int>>>& int_columns) {
+  const size_t nv = x.cols();
+  check_finite_points(path, x);
+  std::vector<std::string> names = {"x_nm", "y_nm", "z_nm"};
+  for (const auto& [name, values] : int_columns) {
+    const std::string where = "cannot write " + path + ": column " + quote(name);
+    if (name.empty()) throw Error("cannot write " + path + ": a column has an empty name");
+    if (name.find_first_of(",\"\n\r") != std::string::npos || name.front() == ' ' ||
+        name.back() == ' ')
+      throw Error(where + " is not a plain CSV cell (no comma, quote, line end or edge space)");
+    if (std::find(names.begin(), names.end(), name) != names.end())
+      throw Error(where + " is given twice (or clashes with a coordinate column)");
+    names.push_back(name);
+    if (values.size() != nv)
+      throw Error(where + " has " + str(values.size()) + " values, expected " + str(nv) +
+                  " (one per point)");
   }
   write_atomically(path, [&](std::ostream& os) {
-    os << "<?xml version=\"1.0\"?>\n"
-       << "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-       << "  <PolyData>\n"
-       << "    <Piece NumberOfPoints=\"" << nv << "\" NumberOfVerts=\"0\" NumberOfLines=\"0\""
-       << " NumberOfStrips=\"0\" NumberOfPolys=\"" << nt << "\">\n"
-       << "      <PointData Scalars=\"degree\">\n";
-    put_array(os, "Int32", "degree", 1, top.degree());
-    for (const Field& f : point_fields) put_array(os, "Float64", f.name, f.components, f.values);
-    os << "      </PointData>\n      <CellData Scalars=\"area_nm2\">\n";
-    put_array(os, "Float64", "area_nm2", 1, area);
-    for (const Field& f : cell_fields) put_array(os, "Float64", f.name, f.components, f.values);
-    os << "      </CellData>\n      <Points>\n";
-    put_array(os, "Float64", "", 3, points);
-    os << "      </Points>\n      <Polys>\n";
-    put_array(os, "Int64", "connectivity", 1, connectivity);
-    put_array(os, "Int64", "offsets", 1, offsets);
-    os << "      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+    for (size_t c = 0; c < names.size(); ++c) os << (c ? "," : "") << names[c];
+    os << '\n';
+    for (size_t v = 0; v < nv; ++v) {
+      for (int k = 0; k < 3; ++k) {
+        if (k) os << ',';
+        put(os, x(k, v));
+      }
+      for (const auto& column : int_columns) {
+        os << ',';
+        put(os, column.second[v]);
+      }
+      os << '\n';
+    }
   });
 }
 

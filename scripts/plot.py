@@ -4,6 +4,8 @@
     python3 scripts/plot.py tweezers DIR   # DIR/tweezers.png (paper Fig. 8), DIR/sections.png
     python3 scripts/plot.py sections DIR   # DIR/sections.png: cross sections (paper Fig. 7)
     python3 scripts/plot.py deflation DIR  # DIR/deflation.png (sections), deflation_renders.png
+    python3 scripts/plot.py network DIR    # DIR/render.png: balls by degree (paper Figs. 2-3),
+                                           # DIR/rdf.png if DIR/rdf.csv exists
 
 erythro runs this itself at the end of a study (unless --no-plot); it needs only python3 and
 matplotlib (Debian: python3-matplotlib, installed by scripts/setup.sh).
@@ -209,8 +211,218 @@ def renders(d, cases):
     save(fig, os.path.join(d, "deflation_renders.png"))
 
 
+# Paper Fig. 2 caption: "2, cyan; 3, magenta; 4, black; 5, yellow; 6, red; 7, blue; 8, green;
+# and 9, white". The paper names no colour for degrees 0, 1 and 10 up: grey here.
+DEGREE_COLORS = {2: "#00ffff", 3: "#ff00ff", 4: "#000000", 5: "#ffff00", 6: "#ff0000",
+                 7: "#0000ff", 8: "#00c000", 9: "#ffffff"}
+OTHER_COLOR = "#8c8c8c"
+BACKGROUND = "#56657a"  # a mid slate: black (4) and white (9) balls both stand out on it
+
+
+def degree_color(d):
+    return DEGREE_COLORS.get(d, OTHER_COLOR)
+
+
+def pct(p):
+    return "<0.1%" if 0 < p < 0.05 else "%.1f%%" % p
+
+
+def neighbour_pairs(x, radius):
+    """All ordered pairs (i, j), i != j, of rows of x closer than radius: a grid of cells of
+    that size, each point against its own and the 26 neighbouring cells."""
+    import itertools
+    import numpy as np
+    cell = np.floor((x - x.min(axis=0)) / radius).astype(np.int64)
+    dims = cell.max(axis=0) + 1
+
+    def key(c):
+        return (c[:, 0] * dims[1] + c[:, 1]) * dims[2] + c[:, 2]
+
+    order = np.argsort(key(cell), kind="stable")
+    sorted_keys = key(cell)[order]
+    n = len(x)
+    first_of_pair, second_of_pair = [], []
+    for offset in itertools.product((-1, 0, 1), repeat=3):
+        c = cell + offset
+        inside = np.all((c >= 0) & (c < dims), axis=1)
+        k = key(c)
+        lo = np.searchsorted(sorted_keys, k, "left")
+        count = np.where(inside, np.searchsorted(sorted_keys, k, "right") - lo, 0)
+        first = np.cumsum(count) - count  # where each point's run starts in the output
+        i = np.repeat(np.arange(n), count)
+        j = order[np.arange(count.sum()) + np.repeat(lo - first, count)]
+        close = (i != j) & (((x[i] - x[j]) ** 2).sum(axis=1) < radius * radius)
+        first_of_pair.append(i[close])
+        second_of_pair.append(j[close])
+    return np.concatenate(first_of_pair), np.concatenate(second_of_pair)
+
+
+def spacing_and_normals(x):
+    """Median nearest-neighbour distance, and outward unit normals by principal components of
+    each point's neighbours within 2 spacings (the direction of least spread), oriented away
+    from the centroid (the cell surfaces are star-shaped about it). Points with fewer than 3
+    neighbours get the radial direction."""
+    import numpy as np
+    n = len(x)
+    # About 2.5 spacings: the area per point of a sphere of the points' mean square radius.
+    radius = 2.5 * np.sqrt(4 * np.pi * np.mean(np.sum(x * x, axis=1)) / n)
+    i, j = neighbour_pairs(x, radius)
+    d = np.sqrt(((x[i] - x[j]) ** 2).sum(axis=1))
+    nearest = np.full(n, np.inf)
+    np.minimum.at(nearest, i, d)
+    found = np.isfinite(nearest)
+    spacing = float(np.median(nearest[found])) if found.any() else radius / 2.5
+    near = d < min(2 * spacing, radius)
+    i, j = i[near], j[near]
+    rel = x[j] - x[i]
+    count = np.bincount(i, minlength=n).astype(float)
+    safe = np.maximum(count, 1)
+    mean = np.stack([np.bincount(i, rel[:, a], n) for a in range(3)], axis=1) / safe[:, None]
+    cov = np.empty((n, 3, 3))
+    for a in range(3):
+        for b in range(a, 3):
+            cov[:, a, b] = cov[:, b, a] = (np.bincount(i, rel[:, a] * rel[:, b], n) / safe
+                                           - mean[:, a] * mean[:, b])
+    _, vectors = np.linalg.eigh(cov)
+    normal = vectors[:, :, 0]  # eigenvalues ascending: the least spread
+    radial = x / np.maximum(np.linalg.norm(x, axis=1), 1e-300)[:, None]
+    normal[count < 3] = radial[count < 3]
+    normal *= np.where((normal * radial).sum(axis=1) < 0, -1.0, 1.0)[:, None]
+    return spacing, normal
+
+
+def draw_balls(ax, x, normal, degree, right, up, toward, ball, half):
+    """The balls facing the viewer (those just past the rim too, to round the outline) as a
+    depth-sorted 2-D scatter, far ones first so that near ones cover them, each with a small
+    highlight so that it reads as a ball; the axes span [-half, half] in nm."""
+    import numpy as np
+    from matplotlib.colors import to_rgba_array
+    u, v, depth = x @ right, x @ up, x @ toward
+    keep = normal @ toward > -0.1
+    order = np.flatnonzero(keep)[np.argsort(depth[keep])]
+    n = len(order)
+    face = to_rgba_array([degree_color(int(d)) for d in degree[order]])
+    # Mild Lambert shading, light from the upper left front, so that the shape (the dimples of
+    # a biconcave disc) reads; mild, so that every colour stays recognisable.
+    light = toward + 0.6 * up - 0.4 * right
+    light = light / np.linalg.norm(light)
+    face[:, :3] *= (0.72 + 0.28 * np.clip(normal[order] @ light, 0, 1))[:, None]
+    edge = face.copy()
+    edge[:, :3] *= 0.45  # a darker rim
+    # Marker sizes are in points: the data-to-points scale of these axes.
+    ax.set_xlim(-half, half)
+    ax.set_ylim(-half, half)
+    ax.set_aspect("equal")
+    ax.figure.canvas.draw()
+    pt_per_nm = ax.get_window_extent().width * 72.0 / ax.figure.dpi / (2 * half)
+    diam = ball * pt_per_nm
+    # Ball k then its highlight, interleaved, so that a nearer ball covers both.
+    pos = np.empty((2 * n, 2))
+    pos[0::2, 0], pos[0::2, 1] = u[order], v[order]
+    pos[1::2, 0], pos[1::2, 1] = u[order] - 0.18 * ball, v[order] + 0.18 * ball
+    sizes = np.empty(2 * n)
+    sizes[0::2], sizes[1::2] = diam ** 2, (0.35 * diam) ** 2
+    faces = np.empty((2 * n, 4))
+    faces[0::2], faces[1::2] = face, (1, 1, 1, 0.55)
+    edges = np.empty((2 * n, 4))
+    edges[0::2], edges[1::2] = edge, (1, 1, 1, 0)
+    widths = np.empty(2 * n)
+    widths[0::2], widths[1::2] = max(0.08 * diam, 0.2), 0
+    ax.scatter(pos[:, 0], pos[:, 1], s=sizes, c=faces, edgecolors=edges, linewidths=widths,
+               marker="o", rasterized=True)
+    ax.set_facecolor(BACKGROUND)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return n
+
+
+def network(d):
+    """Paper-style render of a random network: every junction a ball coloured by its degree
+    (Fig. 2 colour code), the visible half seen from +z and from 60 degrees above the equator
+    (the biconcave disc's axis is y); and g(r) with R_C if DIR/rdf.csv exists."""
+    import numpy as np
+    from matplotlib.lines import Line2D
+    with open(os.path.join(d, "vertices.csv")) as f:
+        header = f.readline().strip().split(",")
+    data = np.loadtxt(os.path.join(d, "vertices.csv"), delimiter=",", skiprows=1, ndmin=2,
+                      usecols=[header.index(k) for k in ("x_nm", "y_nm", "z_nm", "degree")])
+    x, degree = data[:, :3], data[:, 3].astype(int)
+    stats = {}
+    if os.path.exists(os.path.join(d, "stats.json")):
+        with open(os.path.join(d, "stats.json")) as f:
+            stats = json.load(f)
+    x = x - x.mean(axis=0)
+    ball, normal = spacing_and_normals(x)
+    half = 1.02 * np.linalg.norm(x, axis=1).max() + ball  # both views at one scale
+
+    e = np.radians(60)
+    views = [("front (from +z)", (1, 0, 0), (0, 1, 0), (0, 0, 1)),
+             ("oblique, 60° above the equator (axis y up)", (1, 0, 0),
+              (0, np.cos(e), -np.sin(e)), (0, np.sin(e), np.cos(e)))]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 6.6), facecolor="white")
+    # The layout first: the marker sizes follow from the axes' final size.
+    fig.subplots_adjust(left=0.01, right=0.99, top=0.88, bottom=0.1, wspace=0.02)
+    for ax, (what, right, up, toward) in zip(axes, views):
+        shown = draw_balls(ax, x, normal, degree, np.array(right), np.array(up),
+                           np.array(toward), ball, half)
+        ax.set_title("%s: %d visible balls" % (what, shown), fontsize=9)
+
+    hist = {int(k): float(v) for k, v in stats.get("degree_histogram", {}).items()}
+    if not hist:  # percentages from the vertices themselves
+        values, counts = np.unique(degree, return_counts=True)
+        hist = {int(k): 100.0 * c / len(degree) for k, c in zip(values, counts)}
+    handles = []
+    for k in sorted(k for k in hist if k in DEGREE_COLORS and hist[k] > 0):
+        handles.append(Line2D([], [], ls="", marker="o", ms=9, mfc=DEGREE_COLORS[k],
+                              mec="#333333", label="degree %d: %s" % (k, pct(hist[k]))))
+    others = sorted(k for k in hist if k not in DEGREE_COLORS and hist[k] > 0)
+    if others:
+        handles.append(Line2D([], [], ls="", marker="o", ms=9, mfc=OTHER_COLOR, mec="#333333",
+                              label="grey, degree %s: %s" % (
+                                  ", ".join(str(k) for k in others),
+                                  pct(sum(hist[k] for k in others)))))
+    leg = fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 5),
+                     fontsize=9, frameon=True, facecolor=BACKGROUND, edgecolor="none",
+                     labelcolor="white", bbox_to_anchor=(0.5, 0.0))
+    leg.get_frame().set_alpha(1)
+
+    n = int(stats.get("vertices", len(x)))
+    title = "%s: %s vertices" % (stats.get("network", os.path.basename(os.path.normpath(d))),
+                                 format(n, ","))
+    if "surface" in stats:
+        title += " on the %s" % stats["surface"]
+    if "r_c_nm" in stats:
+        title += ", linked closer than R_C = %g nm" % stats["r_c_nm"]
+    fig.suptitle(title + "\nballs coloured by degree (paper Fig. 2 colours), %.0f nm across"
+                 % ball, fontsize=10)
+    save(fig, os.path.join(d, "render.png"))
+
+    rdf_path = os.path.join(d, "rdf.csv")
+    if os.path.exists(rdf_path):
+        rows = read_csv(rdf_path)
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        ax.plot(column(rows, "r_nm"), column(rows, "g"), "-", color="C0", lw=1.5)
+        ax.axhline(1, color="k", lw=0.6, alpha=0.5)
+        if "r_c_nm" in stats:
+            ax.axvline(stats["r_c_nm"], color="C3", lw=1.2,
+                       label="R_C = %g nm (links)" % stats["r_c_nm"])
+        if "rdf_first_minimum_nm" in stats:
+            ax.axvline(stats["rdf_first_minimum_nm"], color="C2", lw=1.2, ls="--",
+                       label="first minimum of g: %.1f nm" % stats["rdf_first_minimum_nm"])
+        ax.set_xlabel("r (nm, chord distance)")
+        ax.set_ylabel("g(r)")
+        ax.set_xlim(left=0)
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+        ax.set_title("Radial distribution function: %s" % stats.get("network", ""), fontsize=9)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+        save(fig, os.path.join(d, "rdf.png"))
+
+
 def main(argv):
-    kinds = {"tweezers": tweezers, "sections": sections, "deflation": deflation}
+    kinds = {"tweezers": tweezers, "sections": sections, "deflation": deflation,
+             "network": network}
     if len(argv) != 3 or argv[1] not in kinds:
         print(__doc__, file=sys.stderr)
         return 2

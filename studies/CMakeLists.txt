@@ -4,6 +4,7 @@ add_library(erythro_studies
   deflation.cpp
   experiment.cpp
   figures.cpp
+  generate.cpp
   network.cpp
   relax.cpp
   report.cpp
@@ -16,6 +17,6 @@ target_link_libraries(erythro_studies PUBLIC erythro_minimizers nlohmann_json::n
 target_compile_definitions(erythro_studies PRIVATE ERYTHRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(erythro main.cpp cmd_demo.cpp cmd_energy.cpp cmd_mesh.cpp cmd_moduli.cpp
-  cmd_sphere_bending.cpp cmd_relax.cpp cmd_fig4.cpp cmd_stretch.cpp cmd_deflate.cpp)
+  cmd_sphere_bending.cpp cmd_relax.cpp cmd_fig4.cpp cmd_stretch.cpp cmd_deflate.cpp cmd_generate.cpp)
 target_link_libraries(erythro PRIVATE erythro_studies OpenMP::OpenMP_CXX)
 set_target_properties(erythro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "core/energy.hpp"
+#include "core/moduli.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
 #include "mesh/generators.hpp"
@@ -48,7 +49,7 @@ nlohmann::json shape_json(const mesh::Eq14Surface& surface, const mesh::Topology
 
 Action add_fig4_command(CLI::App& app) {
   struct Options {
-    std::string out;
+    std::string out, mesh;
     int level = 6, vertices = 28673;
     uint64_t seed = 1;
     double residual = 1e-6;
@@ -69,6 +70,10 @@ Action add_fig4_command(CLI::App& app) {
                   "vertices kept after random decimation [28673, the paper's]")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "decimation seed [1]");
+  cmd->add_option("--mesh", o->mesh,
+                  "a network on the biconcave surface instead, e.g. out/fig3a/network.ply from "
+                  "erythro generate (the paper's Fig. 4 a)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--residual", o->residual, "RMS force residual to converge to (pN) [1e-6]")
       ->check(positive("--residual"));
   cmd->add_option("--solver", o->solver, "newton or lbfgs [newton]")
@@ -77,23 +82,36 @@ Action add_fig4_command(CLI::App& app) {
   o->flags.add_to(*cmd);
   return [o] {
     const mesh::Eq14Surface biconcave = mesh::Eq14Surface::biconcave();
-    const mesh::Surface sphere = sphere_network(o->level, o->vertices, o->seed);
-    const mesh::Surface start = mesh::map_equal_area(sphere, biconcave);
+    // The start: the icosahedron network mapped onto Eq. 14 by equal areas, or a given network
+    // (a liquefied one from erythro generate lies on the surface already).
+    mesh::Surface start;
+    double L0 = 0;
+    if (o->mesh.empty()) {
+      const mesh::Surface sphere = sphere_network(o->level, o->vertices, o->seed);
+      start = mesh::map_equal_area(sphere, biconcave);
+      L0 = mean_link_length(sphere);
+    } else {
+      start = mesh::read_surface(o->mesh);
+      L0 = mean_link_length(start);
+    }
     // The paper's L0 = 75 nm suits its 28,673-vertex network; other sizes are coarse-grained
     // to their own mean link length with the same moduli (Parameters::coarse_grained).
     core::Parameters base = o->flags.resolve();
-    const double L0 = mean_link_length(sphere);
-    if (o->vertices != 28673 || o->level != 6) base = base.coarse_grained(L0);
+    const int n = start.topology.num_vertices();
+    if (n != 28673) base = base.coarse_grained(L0);
     // Default: every link stress-free at its length on the biconcave surface, as the paper's
     // network liquefied on that surface is (--reference global: one L0, stressed at the rim).
     if (!o->flags.given("--reference")) base.reference = core::Reference::per_link;
     std::filesystem::create_directories(o->out);
     nlohmann::json j;
-    j["network"] = {{"level", o->level},
-                    {"vertices", o->vertices},
-                    {"seed", o->seed},
-                    {"mean_link_nm", L0},
-                    {"reference", core::to_string(base.reference)}};
+    j["network"] = {{"vertices", n}, {"mean_link_nm", L0}, {"reference", core::to_string(base.reference)}};
+    if (o->mesh.empty())
+      j["network"].update({{"source", "icosahedron"}, {"level", o->level}, {"seed", o->seed}});
+    else
+      j["network"]["source"] = o->mesh;
+    // Shear stored in the network's triangles (studies/network.hpp), with the Eq. 1 shear
+    // modulus: the paper's measure of how far a network is from shear-free.
+    const double mu = core::homogenized_moduli(base).mu_uN_per_m.closed_form / 1000.0;
     j["analytic"] = {{"diameter_um", 2 * biconcave.R * 1e-3},
                      {"thickness_um", 0.0},
                      {"center_thickness_um", 2 * biconcave.half_thickness(0) * 1e-3},
@@ -105,6 +123,7 @@ Action add_fig4_command(CLI::App& app) {
       hmax = std::max(hmax, biconcave.half_thickness(biconcave.R * i / 20000.0));
     j["analytic"]["thickness_um"] = 2 * hmax * 1e-3;
     j["start"] = shape_json(biconcave, start.topology, start.x);
+    j["start"]["triangle_shear_energy_pN_nm"] = triangle_shear_energy(start.topology, start.x, mu);
     std::vector<mesh::Points> relaxed;
     for (const core::BendingModel model : {core::BendingModel::eq4, core::BendingModel::eq15}) {
       core::Parameters p = base;
@@ -120,6 +139,7 @@ Action add_fig4_command(CLI::App& app) {
       nlohmann::json c = relax_summary(energy, x, r);
       const nlohmann::json shape = shape_json(biconcave, start.topology, x);
       for (auto& [k, v] : shape.items()) c[k] = v;
+      c["triangle_shear_energy_pN_nm"] = triangle_shear_energy(start.topology, x, mu);
       j[core::to_string(model)] = c;
       const Fidelity f = distance_to(biconcave, x);
       mesh::Surface out{start.topology, x};
@@ -139,10 +159,13 @@ Action add_fig4_command(CLI::App& app) {
     auto line = [&](const char* what, const nlohmann::json& c) {
       std::printf(
           "%-10s distance to Eq. 14: max %7.2f nm, mean %6.2f nm; diameter %.3f um, "
-          "thickness %.3f um, centre %.3f um\n",
+          "thickness %.3f um, centre %.3f um",
           what, c.value("distance_max_nm", 0.0), c.value("distance_mean_nm", 0.0),
           c["diameter_um"].get<double>(), c["thickness_um"].get<double>(),
           c["center_thickness_um"].get<double>());
+      if (c.contains("triangle_shear_energy_pN_nm"))
+        std::printf("; triangle shear %.4g pN nm", c["triangle_shear_energy_pN_nm"].get<double>());
+      std::printf("\n");
     };
     line("analytic", j["analytic"]);
     line("start", j["start"]);

@@ -16,5 +16,6 @@ Action add_relax_command(CLI::App& app);
 Action add_fig4_command(CLI::App& app);
 Action add_stretch_command(CLI::App& app);
 Action add_deflate_command(CLI::App& app);
+Action add_generate_command(CLI::App& app);
 
 }  // namespace erythro::studies

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   add(erythro::studies::add_fig4_command(app));
   add(erythro::studies::add_stretch_command(app));
   add(erythro::studies::add_deflate_command(app));
+  add(erythro::studies::add_generate_command(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,11 +1,13 @@
 #include "studies/network.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 
 #include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
+#include "studies/generate.hpp"
 
 namespace erythro::studies {
 
@@ -20,6 +22,17 @@ mesh::Surface sphere_network(int level, int vertices, uint64_t seed) {
 
 mesh::Surface paper_network(uint64_t seed) {
   return sphere_network(6, 28673, seed);
+}
+
+double triangle_shear_energy(const mesh::Topology& topology, const mesh::Points& x, double mu) {
+  double e = 0;
+  for (const mesh::Triangle& t : topology.triangles()) {
+    const Eigen::Vector3d a = x.col(t[0]), b = x.col(t[1]), c = x.col(t[2]);
+    const double sum_l2 = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    e += sum_l2 / (2 * std::sqrt(3.0)) - 2 * area;
+  }
+  return 0.5 * mu * e;
 }
 
 double mean_link_length(const mesh::Surface& s) {
@@ -44,6 +57,9 @@ NetworkInput read_network(const std::string& mesh, const std::string& reference_
 
 NetworkSpec NetworkSpec::from_scene(const Scene& scene, NetworkSpec d) {
   if (auto v = scene.file("network.mesh")) d.mesh = *v;
+  if (auto v = scene.file("network.generate")) d.generate_scene = *v;
+  if (!d.mesh.empty() && !d.generate_scene.empty())
+    throw Error(scene.path() + ": network.mesh and network.generate exclude each other");
   if (auto v = scene.file("network.reference_mesh")) d.reference_mesh = *v;
   if (auto v = scene.integer("network.level")) d.level = static_cast<int>(*v);
   if (auto v = scene.integer("network.vertices")) d.vertices = static_cast<int>(*v);
@@ -59,6 +75,7 @@ NetworkSpec NetworkSpec::from_scene(const Scene& scene, NetworkSpec d) {
 }
 
 std::string NetworkSpec::describe() const {
+  if (!generate_scene.empty()) return "the network of " + generate_scene;
   if (!generated()) return mesh;
   return std::to_string(vertices) + "-vertex network (level " + std::to_string(level) + ", seed " +
          std::to_string(seed) + ") on the " + shape + " surface";
@@ -66,6 +83,14 @@ std::string NetworkSpec::describe() const {
 
 StartNetwork make_network(const NetworkSpec& spec) {
   StartNetwork n;
+  if (!spec.generate_scene.empty()) {
+    // Stress-free where it was made (the liquefied network's premise): its own reference.
+    n.surface = cached_network(GenerateSettings::from_scene(Scene::read(spec.generate_scene)), true);
+    n.reference = n.surface.x;
+    n.mean_link_nm = mean_link_length(n.surface);
+    n.coarse_grain = spec.coarse_grain.value_or(n.surface.topology.num_vertices() != 28673);
+    return n;
+  }
   if (!spec.generated()) {
     NetworkInput in = read_network(spec.mesh, spec.reference_mesh, 0.0);
     n.surface = std::move(in.surface);

@@ -23,6 +23,14 @@ mesh::Surface sphere_network(int level, int vertices, uint64_t seed = 1);
 
 double mean_link_length(const mesh::Surface& s);
 
+// In-plane shear energy (pN nm) of the network's triangles, each measured against the
+// equilateral triangle of its own area, as a 2-D neo-Hookean solid of shear modulus mu
+// (pN/nm): W = mu/2 (I1 - 2) A with I1 = sum l^2 / (2 sqrt(3) A) for side lengths l, so
+// E = mu/2 sum_t (sum l^2 / (2 sqrt 3) - 2 A_t). Zero only for equilateral triangles; no
+// hydrostatic part. Compares how much shear a network stores on a shape (paper: the
+// icosahedron network's disclinations versus the liquefied network).
+double triangle_shear_energy(const mesh::Topology& topology, const mesh::Points& x, double mu_pN_per_nm);
+
 // A network read from a file, as `erythro energy` and `erythro relax` take it: the surface, the
 // reference geometry (the surface itself, or `reference_mesh` with the same triangles) and the
 // tweezers load of `tweezers_force` pN (none if 0).
@@ -39,6 +47,9 @@ NetworkInput read_network(const std::string& mesh, const std::string& reference_
 // [network] table has the same names.
 struct NetworkSpec {
   std::string mesh;                 // a network file (.off or .ply); empty: generated
+  // Or the network of an `erythro generate` scene (e.g. studies/scenes/fig3a.toml, the paper's
+  // liquefied biconcave network), generated once and then taken from the cache.
+  std::string generate_scene;
   std::string reference_mesh;       // with a file: the reference geometry [the file itself]
   int level = 6;                    // generated: icosahedron level before decimation
   int vertices = 28673;             // generated: vertices kept
@@ -50,7 +61,7 @@ struct NetworkSpec {
 
   // The [network] keys of a scene over these defaults.
   static NetworkSpec from_scene(const Scene& scene, NetworkSpec defaults);
-  bool generated() const { return mesh.empty(); }
+  bool generated() const { return mesh.empty() && generate_scene.empty(); }
   // One line for logs: "28,673-vertex network (level 6, seed 1) on the biconcave surface".
   std::string describe() const;
 };

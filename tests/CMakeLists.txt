@@ -16,7 +16,7 @@ function(erythro_tests folder)
   endforeach()
 endfunction()
 
-erythro_tests(mesh erythro_mesh)
+erythro_tests(mesh erythro_mesh OpenMP::OpenMP_CXX)
 erythro_tests(core erythro_core)
 erythro_tests(minimizers erythro_minimizers)
 erythro_tests(studies erythro_studies)

@@ -826,8 +826,9 @@ TEST_F(Cli, EveryShippedSceneResolves) {
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.path().extension() != ".toml") continue;
     const std::string text = read_text(e.path());
-    const std::string study =
-        text.find("study = \"deflate\"") != std::string::npos ? "deflate" : "stretch";
+    std::string study = "stretch";
+    for (const char* name : {"deflate", "generate"})
+      if (text.find("study = \"" + std::string(name) + "\"") != std::string::npos) study = name;
     const Result r = run({study, "--scene", e.path().string(), "--out", file("x"), "--dry-run"});
     ASSERT_EQ(r.status, 0) << e.path() << ": " << r.err;
     const json j = json::parse(r.out);
@@ -907,4 +908,77 @@ TEST_F(Cli, LinkLawFlagsAndSceneKeys) {
       run({"stretch", "--scene", file("h.toml"), "--out", file("never"), "--dry-run"}).out);
   EXPECT_EQ(d["parameters"]["link_law"], "wlc_hardening");
   EXPECT_EQ(d["parameters"]["hardening"]["beta"].get<double>(), 30.0);
+}
+
+// A liquefied network at test size: the paper's Fig. 2 a recipe on 449 particles (level 3,
+// 193 of 642 deleted) at the paper's density, then a Stillinger-Weber network from it.
+TEST_F(Cli, GenerateWritesTheNetworkItsStatisticsAndCachesIt) {
+  ::setenv("ERYTHRO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+  const double r1 = 3270 * std::sqrt(449 / 28673.0);
+  std::ofstream(file("small.toml"))
+      << "study = \"generate\"\nname = \"small\"\n"
+      << "[start]\nfrom = \"icosahedron\"\nicosahedron_level = 3\ndelete = 193\n"
+      << "[surface]\nshape = \"sphere\"\nradius_start_nm = " << exact(r1 * 3.98 / 3.27)
+      << "\nradius_end_nm = " << exact(r1) << "\n"
+      << "[schedule]\ntransform_steps = 2000\nkT_start = 0.8\nkT_step = 0.4\nstage_steps = 1000\n"
+         "equilibrate_steps = 2000\n"
+      << "[statistics]\nplot = false\npaper_degree_percent = [0, 0, 0, 0, 6.2, 31.7, 61.1]\n";
+  const Result r = run({"generate", "--scene", file("small.toml"), "--out", file("g")});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("cached as"));
+  EXPECT_THAT(r.out, HasSubstr("449 vertices"));
+  for (const char* f : {"network.ply", "network.off", "network.vtp", "links.vtp", "vertices.csv",
+                        "rdf.csv", "log.csv", "stats.json"})
+    EXPECT_TRUE(fs::exists(file(std::string("g/") + f))) << f;
+  const json j = json::parse(read_text(file("g/stats.json")));
+  EXPECT_EQ(j["vertices"], 449);
+  double total = 0, d6 = 0;
+  for (const auto& [d, pct] : j["degree_histogram"].items()) total += pct.get<double>();
+  EXPECT_NEAR(total, 100, 1e-9);
+  d6 = j["triangulation_degree_histogram"].value("6", 0.0);
+  EXPECT_GT(d6, 60);  // a Lennard-Jones inherent structure is close-packed
+  // On the final sphere: the triangulated area is the sphere's, less the chord deficit.
+  EXPECT_NEAR(j["area_um2"].get<double>() / (4 * kPi * r1 * r1 * 1e-6), 1, 0.03);
+  EXPECT_LT(j["analytic"]["max_vertex_distance_nm"].get<double>(), 1e-3);
+  EXPECT_NEAR(j["link_length_mean_nm"].get<double>(), 75, 5);
+  EXPECT_TRUE(j.contains("max_difference_pp"));
+  const erythro::mesh::Surface net = erythro::mesh::read_surface(file("g/network.ply"));
+  EXPECT_EQ(net.topology.num_vertices(), 449);
+
+  // A second scene starts from the first one's network: read from the cache, not regenerated.
+  std::ofstream(file("sw.toml"))
+      << "study = \"generate\"\nname = \"sw\"\n"
+      << "[start]\nfrom = \"network\"\nnetwork = \"small.toml\"\ndelete = 67\nseed = 2\n"
+      << "[liquid]\npotential = \"stillinger_weber\"\nsw_theta0_deg = 90\nsw_lambda = 50\n"
+      << "[surface]\nshape = \"sphere\"\nradius_start_nm = " << exact(r1)
+      << "\nradius_end_nm = " << exact(r1) << "\n"
+      << "[schedule]\ntransform_steps = 0\ndetect_melting = false\nkT_start = 0.3\n"
+         "equilibrate_steps = 2000\ndt_tau = 0.003\n[statistics]\nplot = false\n";
+  const Result s = run({"generate", "--scene", file("sw.toml"), "--out", file("s")});
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_THAT(s.err, HasSubstr("from the cache"));
+  const json k = json::parse(read_text(file("s/stats.json")));
+  EXPECT_EQ(k["vertices"], 382);
+  EXPECT_LT(k["mean_degree"].get<double>(), 5.0);  // the angular term opens the network
+  ::unsetenv("ERYTHRO_CACHE_DIR");
+}
+
+TEST_F(Cli, GenerateSceneErrorsNameTheKey) {
+  struct Case {
+    std::string text, message;
+  };
+  const Case cases[] = {
+      {"study = \"generate\"\n[schedule]\nkT_begin = 1\n", "bad.toml:3: unknown key 'schedule.kT_begin'"},
+      {"study = \"generate\"\n[liquid]\npotential = \"water\"\n", "liquid.potential: unknown liquid 'water'"},
+      {"study = \"generate\"\n[surface]\nshape = \"torus\"\n", "surface.shape must be sphere, morph or mesh"},
+      {"study = \"generate\"\n[start]\nfrom = \"network\"\n", "needs start.network"},
+      {"study = \"generate\"\n[schedule]\ndt_tau = 0.5\n", "schedule.dt_tau must be in (0, 0.1)"},
+  };
+  for (const Case& c : cases) {
+    std::ofstream(file("bad.toml")) << c.text;
+    const Result r = run_failing({"generate", "--scene", file("bad.toml"), "--out", file("never")});
+    EXPECT_EQ(r.status, 2) << c.text;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.text;
+    fs::remove(file("bad.toml"));
+  }
 }
