@@ -6,3 +6,6 @@ target_link_libraries(energy_instructions PRIVATE erythro_studies)
 
 add_executable(relax_convergence relax_convergence.cpp)
 target_link_libraries(relax_convergence PRIVATE erythro_studies)
+
+add_executable(bench_liquid bench_liquid.cpp)
+target_link_libraries(bench_liquid PRIVATE erythro_mesh benchmark::benchmark)

@@ -256,6 +256,7 @@ void Liquid::compute_forces() {
   double lj_ec = 0, lj_dec = 0;
   if (!sw) lj_raw(p.lj_cutoff, lj_ec, lj_dec);
   const double inv_sigma = 1 / p.sigma_nm;
+  const double cos_theta0 = std::cos(p.sw_theta0_deg * kPi / 180);
   // The particles are split into a fixed number of chunks, each accumulating into its own force
   // buffer, summed in chunk order: the forces (and so the trajectory from a seed) are the same
   // bit for bit whatever the number of threads.
@@ -268,6 +269,8 @@ void Liquid::compute_forces() {
     fc.setZero(3, n);
     double e = 0;
     std::vector<int> legs;
+    std::vector<Eigen::Vector3d> leg_u;
+    std::vector<double> leg_r, leg_E, leg_g;
     const int lo = static_cast<int>(static_cast<long>(n) * c / kChunks);
     const int hi = static_cast<int>(static_cast<long>(n) * (c + 1) / kChunks);
     for (int i = lo; i < hi; ++i) {
@@ -295,13 +298,35 @@ void Liquid::compute_forces() {
         fc.col(j) -= g;
         fc.col(i) += g;
       }
+      if (!sw || legs.size() < 2) continue;
+      // The SW triplets about i (sw_triplet's formulas, the per-leg factors computed once):
+      // e = lambda E_a E_b (c - c0)^2 with E_l = exp(gamma / (r_l/sigma - a)), c = u_a . u_b.
+      leg_u.resize(legs.size());
+      leg_r.resize(legs.size());
+      leg_E.resize(legs.size());
+      leg_g.resize(legs.size());
+      for (std::size_t a = 0; a < legs.size(); ++a) {
+        const Eigen::Vector3d d = x_.col(legs[a]) - xi;
+        leg_r[a] = d.norm();
+        leg_u[a] = d / leg_r[a];
+        const double dl = leg_r[a] * inv_sigma - p.sw_a;
+        leg_E[a] = std::exp(p.sw_gamma / dl);
+        leg_g[a] = -p.sw_gamma / (dl * dl) * inv_sigma;  // d ln E_l / d r_l
+      }
       for (std::size_t a = 0; a < legs.size(); ++a)
         for (std::size_t b = a + 1; b < legs.size(); ++b) {
-          const int j = legs[a], k = legs[b];
-          Eigen::Vector3d gj, gk;
-          e += sw_triplet(p, x_.col(j) - xi, x_.col(k) - xi, gj, gk);
-          fc.col(j) -= gj;
-          fc.col(k) -= gk;
+          const double c = leg_u[a].dot(leg_u[b]);
+          const double dc = c - cos_theta0;
+          const double lee = p.sw_lambda * leg_E[a] * leg_E[b];
+          const double et = lee * dc * dc;
+          const double de_dc = 2 * lee * dc;
+          e += et;
+          const Eigen::Vector3d gj =
+              (et * leg_g[a]) * leg_u[a] + (de_dc / leg_r[a]) * (leg_u[b] - c * leg_u[a]);
+          const Eigen::Vector3d gk =
+              (et * leg_g[b]) * leg_u[b] + (de_dc / leg_r[b]) * (leg_u[a] - c * leg_u[b]);
+          fc.col(legs[a]) -= gj;
+          fc.col(legs[b]) -= gk;
           fc.col(i) += gj + gk;
         }
     }

@@ -829,7 +829,13 @@ TEST_F(Cli, EveryShippedSceneResolves) {
     std::string study = "stretch";
     for (const char* name : {"deflate", "generate"})
       if (text.find("study = \"" + std::string(name) + "\"") != std::string::npos) study = name;
-    const Result r = run({study, "--scene", e.path().string(), "--out", file("x"), "--dry-run"});
+    Args args = {study, "--scene", e.path().string(), "--out", file("x"), "--dry-run"};
+    // A re-liquefaction scene takes its network from --mesh.
+    if (text.find("from = \"mesh\"") != std::string::npos) {
+      if (!fs::exists(file("m.ply"))) make_level3("m.ply");
+      args.insert(args.end(), {"--mesh", file("m.ply")});
+    }
+    const Result r = run(args);
     ASSERT_EQ(r.status, 0) << e.path() << ": " << r.err;
     const json j = json::parse(r.out);
     EXPECT_EQ(j["study"], study);
