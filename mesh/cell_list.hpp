@@ -77,7 +77,8 @@ class CellList {
   }
   template <class G>
   void for_each_neighbour_cell(int cell, G&& g) const {
-    const int cz = cell % dims_[2], cy = (cell / dims_[2]) % dims_[1], cx = cell / (dims_[2] * dims_[1]);
+    const int cz = cell % dims_[2], cy = (cell / dims_[2]) % dims_[1],
+              cx = cell / (dims_[2] * dims_[1]);
     for (int ax = std::max(cx - 1, 0); ax <= std::min(cx + 1, dims_[0] - 1); ++ax)
       for (int ay = std::max(cy - 1, 0); ay <= std::min(cy + 1, dims_[1] - 1); ++ay)
         for (int az = std::max(cz - 1, 0); az <= std::min(cz + 1, dims_[2] - 1); ++az)

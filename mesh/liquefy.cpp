@@ -44,11 +44,13 @@ class Topologist {
     };
     if (mesh_.count_folded(x, outward) == 0) return;
     if (!star_shaped_)
-      throw Error("liquefied network: particles crossed each other's links between flip passes on " +
-                  surface.describe() + "; lower flip_every or the time step");
+      throw Error(
+          "liquefied network: particles crossed each other's links between flip passes on " +
+          surface.describe() + "; lower flip_every or the time step");
     mesh_ = FlipMesh(triangulate_star_shaped(x, "liquefied network").topology);
     ++rebuilds_;
-    if (criterion_ != FlipCriterion::projected_sphere) flips_ += mesh_.flip_to_delaunay(x, criterion_);
+    if (criterion_ != FlipCriterion::projected_sphere)
+      flips_ += mesh_.flip_to_delaunay(x, criterion_);
   }
   double degree6_percent() const {
     const std::vector<int> d = mesh_.degrees();
@@ -69,7 +71,8 @@ class Topologist {
 }  // namespace
 
 LiquefyResult liquefy(const Surface& start, const LiquidPotential& potential,
-                      const LiquefySchedule& sched, uint64_t seed, const LiquefyProgress& progress) {
+                      const LiquefySchedule& sched, uint64_t seed,
+                      const LiquefyProgress& progress) {
   if (!sched.surface) throw Error("liquefy: no surface schedule");
   if (sched.stage_steps < 8) throw Error("liquefy: stage_steps must be at least 8");
   if (sched.flip_every < 1) throw Error("liquefy: flip_every must be at least 1");
@@ -79,15 +82,17 @@ LiquefyResult liquefy(const Surface& start, const LiquidPotential& potential,
   LiquefyResult result;
   long step = 0;
   auto surface_at = [&](long s) {
-    const double progress =
-        sched.transform_steps > 0 ? std::min(1.0, static_cast<double>(s) / sched.transform_steps) : 1.0;
+    const double progress = sched.transform_steps > 0
+                                ? std::min(1.0, static_cast<double>(s) / sched.transform_steps)
+                                : 1.0;
     return sched.surface(progress);
   };
   std::shared_ptr<const ParticleSurface> surface = surface_at(0);
   const bool star = surface->star_shaped();
   if (sched.criterion == FlipCriterion::projected_sphere && !star)
-    throw Error("liquefy: the projected-sphere Delaunay criterion needs a star-shaped surface, not " +
-                surface->describe());
+    throw Error(
+        "liquefy: the projected-sphere Delaunay criterion needs a star-shaped surface, not " +
+        surface->describe());
   Topologist topologist(start, star, sched.criterion);
   Liquid liquid(start.x, potential, seed);
   double kT = sched.kT_start;
@@ -133,11 +138,13 @@ LiquefyResult liquefy(const Surface& start, const LiquidPotential& potential,
       // Only a liquid on the final surface counts: while the sphere still shrinks, the sparse
       // start rearranges (and cavitates) at any temperature, which is not melting.
       const bool final_shape = step >= sched.transform_steps;
-      if (final_shape && st.msd_slope >= sched.melt_slope && st.msd_a0sq >= sched.melt_msd_a0sq) break;
+      if (final_shape && st.msd_slope >= sched.melt_slope && st.msd_a0sq >= sched.melt_msd_a0sq)
+        break;
       kT += sched.kT_step;
       if (kT > sched.kT_max + 1e-12)
-        throw Error("liquefy: the " + to_string(potential.kind) + " liquid did not melt up to kT = " +
-                    std::to_string(sched.kT_max) + " (raise heating.kT_max or stage_steps)");
+        throw Error("liquefy: the " + to_string(potential.kind) +
+                    " liquid did not melt up to kT = " + std::to_string(sched.kT_max) +
+                    " (raise heating.kT_max or stage_steps)");
     }
   }
   result.kT_melt = kT;
@@ -147,8 +154,8 @@ LiquefyResult liquefy(const Surface& start, const LiquidPotential& potential,
   // final shape and equilibrate_steps have passed.
   long held = 0;
   while (held < sched.equilibrate_steps || step < sched.transform_steps) {
-    const long block = std::min(sched.stage_steps, std::max(sched.equilibrate_steps - held,
-                                                            sched.transform_steps - step));
+    const long block = std::min(
+        sched.stage_steps, std::max(sched.equilibrate_steps - held, sched.transform_steps - step));
     run(std::max<long>(block, 8), m);
     held += std::max<long>(block, 8);
     record("equilibrate", m);

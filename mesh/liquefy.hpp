@@ -56,13 +56,13 @@ struct LiquefyStage {
 };
 
 struct LiquefyResult {
-  Surface network;          // quenched positions + their Delaunay triangulation
-  Points thermal;           // the positions just before the quench (a configurational snapshot)
-  double kT_melt = 0;       // the temperature at which melting was detected (or kT_start)
+  Surface network;     // quenched positions + their Delaunay triangulation
+  Points thermal;      // the positions just before the quench (a configurational snapshot)
+  double kT_melt = 0;  // the temperature at which melting was detected (or kT_start)
   double kT_hold = 0;
   long steps = 0;
-  long flips = 0;           // edge flips done during the run
-  int retriangulations = 0; // full Delaunay rebuilds after a fold (star-shaped surfaces)
+  long flips = 0;            // edge flips done during the run
+  int retriangulations = 0;  // full Delaunay rebuilds after a fold (star-shaped surfaces)
   QuenchReport quench;
   std::vector<LiquefyStage> stages;
   double wall_s = 0;

@@ -85,7 +85,8 @@ Eq14ParticleSurface::Eq14ParticleSurface(const Eq14Surface& s) : s_(s) {
   for (int i = 0; i <= 100; ++i) {
     const double t = i / 100.0;
     if (!(s.c0 + s.c1 * t + s.c2 * t * t > 0))
-      throw Error("Eq. 14 surface " + describe() + ": c0 + c1 s + c2 s^2 must be positive on [0, 1]");
+      throw Error("Eq. 14 surface " + describe() +
+                  ": c0 + c1 s + c2 s^2 must be positive on [0, 1]");
   }
   if (!(s.R > 0)) throw Error("Eq. 14 surface: R must be positive");
 }
@@ -166,7 +167,8 @@ double lj_triangular_lattice_constant(double cutoff_sigma) {
 }
 
 LiquidPotential LiquidPotential::lennard_jones(double lattice_constant_nm, double cutoff_sigma) {
-  if (!(lattice_constant_nm > 0)) throw Error("Lennard-Jones liquid: the lattice constant must be positive");
+  if (!(lattice_constant_nm > 0))
+    throw Error("Lennard-Jones liquid: the lattice constant must be positive");
   if (!(cutoff_sigma > 1.5)) throw Error("Lennard-Jones liquid: the cutoff must exceed 1.5 sigma");
   LiquidPotential p;
   p.kind = LiquidKind::lennard_jones;
@@ -371,7 +373,8 @@ void Liquid::drift(const ParticleSurface& surface, double dt) {
     try {
       if (!p.allFinite())
         throw Error("particle " + std::to_string(i) + " left to a non-finite position (velocity " +
-                    std::to_string(v_.col(i).norm()) + ", force " + std::to_string(f_.col(i).norm()) + ")");
+                    std::to_string(v_.col(i).norm()) + ", force " +
+                    std::to_string(f_.col(i).norm()) + ")");
       normals_[i] = surface.project(p, hints_[i]);
     } catch (const std::exception& e) {
 #pragma omp critical(liquid_drift_failure)
@@ -383,7 +386,8 @@ void Liquid::drift(const ParticleSurface& surface, double dt) {
     x_.col(i) = p;
     v_.col(i) = v - v.dot(normals_[i]) * normals_[i];
   }
-  if (!failure.empty()) throw Error("liquid: " + failure + " (the dynamics blew up; lower the time step)");
+  if (!failure.empty())
+    throw Error("liquid: " + failure + " (the dynamics blew up; lower the time step)");
 }
 
 void Liquid::step(const ParticleSurface& surface, const LangevinSettings& s) {

@@ -62,7 +62,8 @@ class Eq14ParticleSurface final : public ParticleSurface {
 // star-shaped in general (a cup is not), so networks on it are kept Delaunay by flips only.
 class TriangleMeshParticleSurface final : public ParticleSurface {
  public:
-  explicit TriangleMeshParticleSurface(const Surface& shape) : mesh_(shape), vertices_(shape.x.cols()) {}
+  explicit TriangleMeshParticleSurface(const Surface& shape)
+      : mesh_(shape), vertices_(shape.x.cols()) {}
   using ParticleSurface::project;
   Eigen::Vector3d project(Eigen::Vector3d& p, int& hint) const override {
     const TriangleMeshSurface::Hit hit = mesh_.closest(p, hint);
@@ -113,9 +114,9 @@ double lj_triangular_lattice_constant(double cutoff_sigma);
 double liquid_energy_reference(const LiquidPotential& potential, const Points& x, Points* forces);
 
 struct LangevinSettings {
-  double dt = 0.005;       // tau
-  double friction = 1.0;   // 1/tau
-  double kT = 0.5;         // epsilon
+  double dt = 0.005;      // tau
+  double friction = 1.0;  // 1/tau
+  double kT = 0.5;        // epsilon
 };
 
 struct QuenchReport;

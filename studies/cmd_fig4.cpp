@@ -104,7 +104,8 @@ Action add_fig4_command(CLI::App& app) {
     if (!o->flags.given("--reference")) base.reference = core::Reference::per_link;
     std::filesystem::create_directories(o->out);
     nlohmann::json j;
-    j["network"] = {{"vertices", n}, {"mean_link_nm", L0}, {"reference", core::to_string(base.reference)}};
+    j["network"] = {
+        {"vertices", n}, {"mean_link_nm", L0}, {"reference", core::to_string(base.reference)}};
     if (o->mesh.empty())
       j["network"].update({{"source", "icosahedron"}, {"level", o->level}, {"seed", o->seed}});
     else

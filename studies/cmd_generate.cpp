@@ -29,7 +29,8 @@ Action add_generate_command(CLI::App& app) {
   cmd->add_option("--mesh", o->mesh,
                   "re-liquefy this network (.off/.ply) on its own shape: the start and the surface")
       ->check(CLI::ExistingFile);
-  o->seed_opt = cmd->add_option("--seed", o->seed, "seed of the deletions and the thermostat [scene]");
+  o->seed_opt =
+      cmd->add_option("--seed", o->seed, "seed of the deletions and the thermostat [scene]");
   cmd->add_flag("--no-plot", o->no_plot, "no PNG render");
   cmd->add_flag("--dry-run", o->dry_run,
                 "check the scene, print the resolved settings as JSON, run nothing");

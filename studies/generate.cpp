@@ -7,13 +7,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/moduli.hpp"
+#include "core/parameters.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "mesh/network_stats.hpp"
-#include "core/moduli.hpp"
-#include "core/parameters.hpp"
 #include "studies/network.hpp"
 
 namespace erythro::studies {
@@ -44,7 +44,8 @@ double mean_of(const std::vector<int>& v) {
 mesh::Surface start_surface(const GenerateSettings& s, bool progress) {
   mesh::Surface start;
   if (s.start == "icosahedron") {
-    const double r = s.shape == "sphere" ? s.radius_start_nm : mesh::Eq14Surface::morph(s.morph_start).R;
+    const double r =
+        s.shape == "sphere" ? s.radius_start_nm : mesh::Eq14Surface::morph(s.morph_start).R;
     start = mesh::icosphere(s.icosahedron_level, r);
   } else if (s.start == "network") {
     const GenerateSettings parent = GenerateSettings::from_scene(Scene::read(s.start_network));
@@ -66,16 +67,19 @@ mesh::SurfaceSchedule surface_schedule(const GenerateSettings& s) {
   if (s.shape == "sphere") {
     const double r0 = s.radius_start_nm, r1 = s.radius_end_nm;
     return [r0, r1](double t) {
-      return std::make_shared<const mesh::Eq14ParticleSurface>(mesh::Eq14Surface{r0 + t * (r1 - r0), 1, 0, 0});
+      return std::make_shared<const mesh::Eq14ParticleSurface>(
+          mesh::Eq14Surface{r0 + t * (r1 - r0), 1, 0, 0});
     };
   }
   if (s.shape == "morph") {
     const double m0 = s.morph_start, m1 = s.morph_end;
     return [m0, m1](double t) {
-      return std::make_shared<const mesh::Eq14ParticleSurface>(mesh::Eq14Surface::morph(m0 + t * (m1 - m0)));
+      return std::make_shared<const mesh::Eq14ParticleSurface>(
+          mesh::Eq14Surface::morph(m0 + t * (m1 - m0)));
     };
   }
-  auto shape = std::make_shared<const mesh::TriangleMeshParticleSurface>(mesh::read_surface(s.surface_mesh));
+  auto shape =
+      std::make_shared<const mesh::TriangleMeshParticleSurface>(mesh::read_surface(s.surface_mesh));
   return [shape](double) { return shape; };
 }
 
@@ -94,7 +98,8 @@ fs::path cache_dir() {
 
 void print_stage(const mesh::LiquefyStage& st) {
   if (st.phase == "quench") {
-    std::fprintf(stderr, "  quench      step %8ld  E/N %8.4f  largest force %.3g epsilon/sigma  %6.1f s\n",
+    std::fprintf(stderr,
+                 "  quench      step %8ld  E/N %8.4f  largest force %.3g epsilon/sigma  %6.1f s\n",
                  st.step, st.energy_per_particle, st.max_force, st.wall_s);
     return;
   }
@@ -143,16 +148,19 @@ GenerateSettings GenerateSettings::from_scene(const Scene& scene, const std::str
   const double cutoff = scene.number("liquid.lj_cutoff_sigma").value_or(2.5);
   // sigma: the LJ choice (a0 = lattice_constant) for both liquids unless given (the paper takes
   // the Stillinger-Weber sigma "identical to that of the Lennard-Jones potential").
-  if (!(s.lattice_constant_nm >= 0)) throw Error(at + "liquid.lattice_constant_nm must be >= 0 (0: from the density)");
-  const mesh::LiquidPotential lj =
-      mesh::LiquidPotential::lennard_jones(s.lattice_constant_nm > 0 ? s.lattice_constant_nm : 75, cutoff);
+  if (!(s.lattice_constant_nm >= 0))
+    throw Error(at + "liquid.lattice_constant_nm must be >= 0 (0: from the density)");
+  const mesh::LiquidPotential lj = mesh::LiquidPotential::lennard_jones(
+      s.lattice_constant_nm > 0 ? s.lattice_constant_nm : 75, cutoff);
   s.potential.lj_cutoff = cutoff;
   const std::optional<double> sigma = scene.number("liquid.sigma_nm");
   if (sigma && s.lattice_constant_nm == 0)
-    throw Error(at + "liquid.sigma_nm and lattice_constant_nm = 0 (from the density) exclude each other");
+    throw Error(
+        at + "liquid.sigma_nm and lattice_constant_nm = 0 (from the density) exclude each other");
   s.potential.sigma_nm = sigma.value_or(lj.sigma_nm);
   s.potential.sw_lambda = scene.number("liquid.sw_lambda").value_or(s.potential.sw_lambda);
-  s.potential.sw_theta0_deg = scene.number("liquid.sw_theta0_deg").value_or(s.potential.sw_theta0_deg);
+  s.potential.sw_theta0_deg =
+      scene.number("liquid.sw_theta0_deg").value_or(s.potential.sw_theta0_deg);
   if (!(s.potential.sigma_nm > 0)) throw Error(at + "liquid.sigma_nm must be positive");
   if (!(s.potential.sw_lambda >= 0)) throw Error(at + "liquid.sw_lambda must be >= 0");
 
@@ -168,7 +176,8 @@ GenerateSettings GenerateSettings::from_scene(const Scene& scene, const std::str
     throw Error(at + "surface.shape must be sphere, morph or mesh, not '" + s.shape + "'");
   if (s.shape == "sphere" && !(s.radius_start_nm > 0 && s.radius_end_nm > 0))
     throw Error(at + "surface.radius_start_nm and radius_end_nm must be positive");
-  if (s.shape == "morph" && !(s.morph_start >= 0 && s.morph_start <= 1 && s.morph_end >= 0 && s.morph_end <= 1))
+  if (s.shape == "morph" &&
+      !(s.morph_start >= 0 && s.morph_start <= 1 && s.morph_end >= 0 && s.morph_end <= 1))
     throw Error(at + "surface.morph_start and morph_end must be in [0, 1]");
   if (s.shape == "mesh" && s.surface_mesh.empty())
     throw Error(at + "surface.shape = \"mesh\" needs surface.mesh (or start.mesh)");
@@ -187,11 +196,13 @@ GenerateSettings GenerateSettings::from_scene(const Scene& scene, const std::str
   q.dynamics.dt = scene.number("schedule.dt_tau").value_or(q.dynamics.dt);
   q.dynamics.friction = scene.number("schedule.friction_per_tau").value_or(q.dynamics.friction);
   q.flip_every = static_cast<int>(scene.integer("schedule.flip_every").value_or(q.flip_every));
-  q.quench.force_tolerance = scene.number("schedule.quench_tolerance").value_or(q.quench.force_tolerance);
+  q.quench.force_tolerance =
+      scene.number("schedule.quench_tolerance").value_or(q.quench.force_tolerance);
   q.quench.max_steps = scene.integer("schedule.quench_max_steps").value_or(q.quench.max_steps);
   q.quench.energy_tolerance =
       scene.number("schedule.quench_energy_tolerance").value_or(q.quench.energy_tolerance);
-  if (!(q.quench.energy_tolerance >= 0)) throw Error(at + "schedule.quench_energy_tolerance must be >= 0");
+  if (!(q.quench.energy_tolerance >= 0))
+    throw Error(at + "schedule.quench_energy_tolerance must be >= 0");
   q.lattice_constant_nm = s.lattice_constant_nm;
   if (q.transform_steps < 0) throw Error(at + "schedule.transform_steps must be >= 0");
   if (q.stage_steps < 8) throw Error(at + "schedule.stage_steps must be at least 8");
@@ -200,14 +211,17 @@ GenerateSettings GenerateSettings::from_scene(const Scene& scene, const std::str
   if (!(q.kT_step >= 0)) throw Error(at + "schedule.kT_step must be >= 0");
   if (!(q.kT_max >= q.kT_start)) throw Error(at + "schedule.kT_max must be >= kT_start");
   if (!(q.hold_factor > 0)) throw Error(at + "schedule.hold_factor must be positive");
-  if (!(q.dynamics.dt > 0 && q.dynamics.dt < 0.1)) throw Error(at + "schedule.dt_tau must be in (0, 0.1)");
+  if (!(q.dynamics.dt > 0 && q.dynamics.dt < 0.1))
+    throw Error(at + "schedule.dt_tau must be in (0, 0.1)");
   if (!(q.dynamics.friction > 0)) throw Error(at + "schedule.friction_per_tau must be positive");
   if (q.flip_every < 1) throw Error(at + "schedule.flip_every must be at least 1");
-  if (!(q.quench.force_tolerance > 0)) throw Error(at + "schedule.quench_tolerance must be positive");
+  if (!(q.quench.force_tolerance > 0))
+    throw Error(at + "schedule.quench_tolerance must be positive");
 
   s.r_c_nm = scene.number("statistics.r_c_nm").value_or(103);
   if (!(s.r_c_nm >= 0)) throw Error(at + "statistics.r_c_nm must be >= 0 (0: 103/75 of a0)");
-  s.paper_degree_percent = scene.numbers("statistics.paper_degree_percent").value_or(std::vector<double>{});
+  s.paper_degree_percent =
+      scene.numbers("statistics.paper_degree_percent").value_or(std::vector<double>{});
   return s;
 }
 
@@ -229,25 +243,31 @@ nlohmann::json GenerateSettings::to_json() const {
   else
     liquid.update({{"sw_lambda", potential.sw_lambda}, {"sw_theta0_deg", potential.sw_theta0_deg}});
   nlohmann::json surface = {{"shape", shape}};
-  if (shape == "sphere") surface.update({{"radius_start_nm", radius_start_nm}, {"radius_end_nm", radius_end_nm}});
+  if (shape == "sphere")
+    surface.update({{"radius_start_nm", radius_start_nm}, {"radius_end_nm", radius_end_nm}});
   if (shape == "morph") surface.update({{"morph_start", morph_start}, {"morph_end", morph_end}});
   if (shape == "mesh") surface["mesh"] = surface_mesh;
   const mesh::LiquefySchedule& q = schedule;
-  const nlohmann::json sched = {
-      {"transform_steps", q.transform_steps}, {"kT_start", q.kT_start},
-      {"kT_step", q.kT_step},                 {"kT_max", q.kT_max},
-      {"stage_steps", q.stage_steps},         {"melt_slope", q.melt_slope},
-      {"melt_msd_a0sq", q.melt_msd_a0sq},     {"detect_melting", q.detect_melting},
-      {"hold_factor", q.hold_factor},         {"equilibrate_steps", q.equilibrate_steps},
-      {"dt_tau", q.dynamics.dt},              {"friction_per_tau", q.dynamics.friction},
-      {"flip_every", q.flip_every},           {"quench_tolerance", q.quench.force_tolerance},
-      {"quench_max_steps", q.quench.max_steps},
-      {"quench_energy_tolerance", q.quench.energy_tolerance}};
+  const nlohmann::json sched = {{"transform_steps", q.transform_steps},
+                                {"kT_start", q.kT_start},
+                                {"kT_step", q.kT_step},
+                                {"kT_max", q.kT_max},
+                                {"stage_steps", q.stage_steps},
+                                {"melt_slope", q.melt_slope},
+                                {"melt_msd_a0sq", q.melt_msd_a0sq},
+                                {"detect_melting", q.detect_melting},
+                                {"hold_factor", q.hold_factor},
+                                {"equilibrate_steps", q.equilibrate_steps},
+                                {"dt_tau", q.dynamics.dt},
+                                {"friction_per_tau", q.dynamics.friction},
+                                {"flip_every", q.flip_every},
+                                {"quench_tolerance", q.quench.force_tolerance},
+                                {"quench_max_steps", q.quench.max_steps},
+                                {"quench_energy_tolerance", q.quench.energy_tolerance}};
   nlohmann::json statistics = {{"r_c_nm", r_c_nm}};
   if (!paper_degree_percent.empty()) statistics["paper_degree_percent"] = paper_degree_percent;
-  return {{"study", "generate"}, {"name", name},       {"start", start_j},
-          {"liquid", liquid},    {"surface", surface}, {"schedule", sched},
-          {"statistics", statistics}};
+  return {{"study", "generate"}, {"name", name},      {"start", start_j},        {"liquid", liquid},
+          {"surface", surface},  {"schedule", sched}, {"statistics", statistics}};
 }
 
 namespace {
@@ -273,11 +293,13 @@ Generated generate(const GenerateSettings& settings, bool progress) {
   sched.surface = surface_schedule(s);
   if (progress)
     std::fprintf(stderr, "generate %s: %d particles, %s liquid, sigma %.4g nm, on %s\n",
-                 s.name.c_str(), start.topology.num_vertices(), mesh::to_string(s.potential.kind).c_str(),
-                 s.potential.sigma_nm, sched.surface(0)->describe().c_str());
+                 s.name.c_str(), start.topology.num_vertices(),
+                 mesh::to_string(s.potential.kind).c_str(), s.potential.sigma_nm,
+                 sched.surface(0)->describe().c_str());
   // On the sphere the two Delaunay criteria agree and the radial one matches CGAL exactly;
   // elsewhere the surface's own angles make the better network for Eq. 1.
-  sched.criterion = s.shape == "sphere" ? mesh::FlipCriterion::projected_sphere : mesh::FlipCriterion::angles;
+  sched.criterion =
+      s.shape == "sphere" ? mesh::FlipCriterion::projected_sphere : mesh::FlipCriterion::angles;
   Generated g;
   g.result = mesh::liquefy(start, s.potential, sched, s.seed,
                            progress ? mesh::LiquefyProgress(print_stage) : mesh::LiquefyProgress());
@@ -290,7 +312,8 @@ Generated generate(const GenerateSettings& settings, bool progress) {
 // setting (a changed setting is a different network).
 fs::path cache_file(const GenerateSettings& s) {
   char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(s.to_json().dump())));
+  std::snprintf(hex, sizeof hex, "%016llx",
+                static_cast<unsigned long long>(fnv1a(s.to_json().dump())));
   return cache_dir() / "networks" / (s.name + "-" + hex + ".ply");
 }
 
@@ -312,7 +335,8 @@ void store_in_cache(const GenerateSettings& s, const mesh::Surface& network, boo
 mesh::Surface cached_network(const GenerateSettings& s, bool progress) {
   const fs::path file = cache_file(s);
   if (fs::exists(file)) {
-    if (progress) std::fprintf(stderr, "generate %s: from the cache, %s\n", s.name.c_str(), file.c_str());
+    if (progress)
+      std::fprintf(stderr, "generate %s: from the cache, %s\n", s.name.c_str(), file.c_str());
     return mesh::read_surface(file.string());
   }
   Generated g = generate(s, progress);
@@ -343,12 +367,15 @@ nlohmann::json run_generate(const GenerateSettings& s, const std::string& out_di
     link_sum += len, link_sq += len * len;
   }
   const double link_mean = link_sum / net.topology.num_links();
-  const double link_rms = std::sqrt(std::max(0.0, link_sq / net.topology.num_links() - link_mean * link_mean));
+  const double link_rms =
+      std::sqrt(std::max(0.0, link_sq / net.topology.num_links() - link_mean * link_mean));
 
   nlohmann::json stats = {
       {"network", s.name},
       {"liquid", mesh::to_string(s.potential.kind)},
-      {"surface", s.shape == "sphere" ? "sphere" : s.shape == "morph" ? (s.morph_end == 1 ? "biconcave" : "morph") : "mesh"},
+      {"surface", s.shape == "sphere"  ? "sphere"
+                  : s.shape == "morph" ? (s.morph_end == 1 ? "biconcave" : "morph")
+                                       : "mesh"},
       {"vertices", n},
       {"r_c_nm", r_c},
       {"degree_histogram", histogram_json(degree)},
@@ -367,15 +394,19 @@ nlohmann::json run_generate(const GenerateSettings& s, const std::string& out_di
       {"steps", r.steps},
       {"flips", r.flips},
       {"retriangulations", r.retriangulations},
-      {"quench", {{"steps", r.quench.steps}, {"max_force_epsilon_per_sigma", r.quench.max_force},
-                  {"stopped_on", r.quench.by_energy ? "energy" : "force"},
-                  {"energy_per_particle", r.quench.energy / n}}},
+      {"quench",
+       {{"steps", r.quench.steps},
+        {"max_force_epsilon_per_sigma", r.quench.max_force},
+        {"stopped_on", r.quench.by_energy ? "energy" : "force"},
+        {"energy_per_particle", r.quench.energy / n}}},
       {"wall_s", r.wall_s},
       {"settings", s.to_json()}};
   // Shear stored in the triangles (studies/network.hpp) with the paper's shear modulus at this
   // spacing (tweezers parameters coarse-grained to a0): the start against the liquefied result.
-  const double mu = core::homogenized_moduli(core::Parameters{}.coarse_grained(g.lattice_constant_nm))
-                        .mu_uN_per_m.closed_form / 1000.0;
+  const double mu =
+      core::homogenized_moduli(core::Parameters{}.coarse_grained(g.lattice_constant_nm))
+          .mu_uN_per_m.closed_form /
+      1000.0;
   stats["lattice_constant_nm"] = g.lattice_constant_nm;
   stats["triangle_shear"] = {
       {"mu_uN_per_m", mu * 1000},
@@ -410,8 +441,8 @@ nlohmann::json run_generate(const GenerateSettings& s, const std::string& out_di
   std::string rdf_csv;
   try {
     const double rmax = 3.0 * s.lattice_constant_nm;
-    const mesh::RadialDistribution rdf =
-        mesh::radial_distribution(net.x, area, rmax, static_cast<int>(std::lround(rmax / (s.lattice_constant_nm / 20))));
+    const mesh::RadialDistribution rdf = mesh::radial_distribution(
+        net.x, area, rmax, static_cast<int>(std::lround(rmax / (s.lattice_constant_nm / 20))));
     stats["rdf_first_peak_nm"] = rdf.first_peak_nm;
     stats["rdf_first_minimum_nm"] = rdf.first_minimum_nm;
     std::ostringstream o;
@@ -433,13 +464,15 @@ nlohmann::json run_generate(const GenerateSettings& s, const std::string& out_di
   if (!rdf_csv.empty())
     write_atomically((dir / "rdf.csv").string(), [&](std::ostream& o) { o << rdf_csv; });
   write_atomically((dir / "log.csv").string(), [&](std::ostream& o) {
-    o << "phase,step,kT,temperature,energy_per_particle,msd_a0sq,msd_slope,degree6_percent,flips,wall_s\n";
+    o << "phase,step,kT,temperature,energy_per_particle,msd_a0sq,msd_slope,degree6_percent,flips,"
+         "wall_s\n";
     for (const mesh::LiquefyStage& st : r.stages)
       o << st.phase << "," << st.step << "," << st.kT << "," << st.temperature << ","
         << st.energy_per_particle << "," << st.msd_a0sq << "," << st.msd_slope << ","
         << st.degree6_percent << "," << st.flips << "," << st.wall_s << "\n";
   });
-  write_atomically((dir / "stats.json").string(), [&](std::ostream& o) { o << stats.dump(2) << "\n"; });
+  write_atomically((dir / "stats.json").string(),
+                   [&](std::ostream& o) { o << stats.dump(2) << "\n"; });
   return stats;
 }
 

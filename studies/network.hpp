@@ -29,7 +29,8 @@ double mean_link_length(const mesh::Surface& s);
 // E = mu/2 sum_t (sum l^2 / (2 sqrt 3) - 2 A_t). Zero only for equilateral triangles; no
 // hydrostatic part. Compares how much shear a network stores on a shape (paper: the
 // icosahedron network's disclinations versus the liquefied network).
-double triangle_shear_energy(const mesh::Topology& topology, const mesh::Points& x, double mu_pN_per_nm);
+double triangle_shear_energy(const mesh::Topology& topology, const mesh::Points& x,
+                             double mu_pN_per_nm);
 
 // A network read from a file, as `erythro energy` and `erythro relax` take it: the surface, the
 // reference geometry (the surface itself, or `reference_mesh` with the same triangles) and the
@@ -46,7 +47,7 @@ NetworkInput read_network(const std::string& mesh, const std::string& reference_
 // on the sphere or mapped onto the biconcave Eq. 14 surface by equal areas. A scene's
 // [network] table has the same names.
 struct NetworkSpec {
-  std::string mesh;                 // a network file (.off or .ply); empty: generated
+  std::string mesh;  // a network file (.off or .ply); empty: generated
   // Or the network of an `erythro generate` scene (e.g. studies/scenes/fig3a.toml, the paper's
   // liquefied biconcave network), generated once and then taken from the cache.
   std::string generate_scene;

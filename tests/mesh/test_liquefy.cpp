@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mesh/closest_point.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/liquefy.hpp"
-#include "mesh/closest_point.hpp"
 #include "mesh/network_stats.hpp"
 
 namespace erythro::mesh {
@@ -57,11 +57,12 @@ TEST(Liquefy, LennardJonesMeltsAndQuenchesToADelaunayTriangularNetwork) {
   const SmallSphere s = small_sphere(3, 1);  // 449 particles
   const LiquidPotential p = LiquidPotential::lennard_jones(75.0);
   std::vector<LiquefyStage> log;
-  const LiquefyResult r =
-      liquefy(s.start, p, sphere_schedule(s.r0, s.r1), 7, [&](const LiquefyStage& st) { log.push_back(st); });
+  const LiquefyResult r = liquefy(s.start, p, sphere_schedule(s.r0, s.r1), 7,
+                                  [&](const LiquefyStage& st) { log.push_back(st); });
   ASSERT_FALSE(log.empty());
   // Melting: the last heating stage diffuses (MSD linear in time), above kT_start.
-  const auto heat_end = std::find_if(log.rbegin(), log.rend(), [](const auto& st) { return st.phase == "heat"; });
+  const auto heat_end =
+      std::find_if(log.rbegin(), log.rend(), [](const auto& st) { return st.phase == "heat"; });
   ASSERT_NE(heat_end, log.rend());
   EXPECT_GE(heat_end->msd_slope, 0.8);
   EXPECT_GE(heat_end->msd_a0sq, 0.5);
@@ -75,11 +76,13 @@ TEST(Liquefy, LennardJonesMeltsAndQuenchesToADelaunayTriangularNetwork) {
   const Surface delaunay = triangulate_star_shaped(r.network.x);
   EXPECT_EQ(sorted(r.network.topology.triangles()), sorted(delaunay.topology.triangles()));
   // The LJ inherent structure is a close-packed (degree-6 dominated) network at spacing ~ a0.
-  const std::vector<int> degree = link_degrees(r.network.topology.num_vertices(), links_within(r.network.x, 103));
+  const std::vector<int> degree =
+      link_degrees(r.network.topology.num_vertices(), links_within(r.network.x, 103));
   const double d6 = std::count(degree.begin(), degree.end(), 6) * 100.0 / degree.size();
   EXPECT_GT(d6, 70);
   double mean_link = 0;
-  for (const Link& l : r.network.topology.links()) mean_link += (r.network.x.col(l[0]) - r.network.x.col(l[1])).norm();
+  for (const Link& l : r.network.topology.links())
+    mean_link += (r.network.x.col(l[0]) - r.network.x.col(l[1])).norm();
   mean_link /= r.network.topology.num_links();
   EXPECT_NEAR(mean_link, 75, 4);
 }
@@ -90,7 +93,8 @@ TEST(Liquefy, StillingerWeberAtTheDegree4DensityGivesLowerCoordination) {
   const SmallSphere s = small_sphere(3, 2);
   Surface start = s.start;
   start.x *= s.r1 / s.r0;
-  start = decimate(start, static_cast<int>(std::lround(start.topology.num_vertices() * 4301.0 / 28673)), 3);
+  start = decimate(
+      start, static_cast<int>(std::lround(start.topology.num_vertices() * 4301.0 / 28673)), 3);
   LiquidPotential p = LiquidPotential::lennard_jones(75.0);
   p.kind = LiquidKind::stillinger_weber;
   p.sw_theta0_deg = 90;
@@ -102,7 +106,8 @@ TEST(Liquefy, StillingerWeberAtTheDegree4DensityGivesLowerCoordination) {
   q.equilibrate_steps = 3000;
   q.dynamics.dt = 0.003;
   const LiquefyResult r = liquefy(start, p, q, 5);
-  const std::vector<int> degree = link_degrees(r.network.topology.num_vertices(), links_within(r.network.x, 103));
+  const std::vector<int> degree =
+      link_degrees(r.network.topology.num_vertices(), links_within(r.network.x, 103));
   double mean = 0;
   for (int d : degree) mean += d;
   mean /= degree.size();
@@ -135,12 +140,14 @@ TEST(Liquefy, MorphCarriesTheNetworkOntoTheBiconcaveSurface) {
   Eq14Surface final = Eq14Surface::biconcave();
   final.R *= scale;
   double worst = 0;
-  for (int i = 0; i < r.network.x.cols(); ++i) worst = std::max(worst, final.distance(r.network.x.col(i)));
+  for (int i = 0; i < r.network.x.cols(); ++i)
+    worst = std::max(worst, final.distance(r.network.x.col(i)));
   EXPECT_LT(worst, 1e-3);
   const double area = total_area(r.network.topology, r.network.x);
   EXPECT_NEAR(area / final.area(), 1, 0.03);
   const double v_sphere = 4.0 / 3 * kPi * std::pow(s.r1, 3);
-  EXPECT_NEAR(enclosed_volume(r.network.topology, r.network.x) / v_sphere, final.volume() / v_sphere, 0.03);
+  EXPECT_NEAR(enclosed_volume(r.network.topology, r.network.x) / v_sphere,
+              final.volume() / v_sphere, 0.03);
   EXPECT_EQ(r.network.topology.euler_characteristic(), 2);
 }
 
@@ -150,7 +157,8 @@ double triangle_shear(const Topology& topo, const Points& x) {
   double e = 0;
   for (const Triangle& t : topo.triangles()) {
     const Eigen::Vector3d a = x.col(t[0]), b = x.col(t[1]), c = x.col(t[2]);
-    e += ((b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm()) / (2 * std::sqrt(3.0)) -
+    e += ((b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm()) /
+             (2 * std::sqrt(3.0)) -
          (b - a).cross(c - a).norm();
   }
   return e;
@@ -183,12 +191,14 @@ TEST(Liquefy, ReliquefiesANetworkOnItsOwnTriangulatedShape) {
   const LiquefyResult r = liquefy(sheared, LiquidPotential::lennard_jones(a0), q, 8);
   EXPECT_TRUE(r.quench.converged) << r.quench.steps << " quench steps";
   EXPECT_GT(r.flips, 50);
-  EXPECT_LT(triangle_shear(r.network.topology, r.network.x), 0.5 * triangle_shear(sheared.topology, sheared.x));
+  EXPECT_LT(triangle_shear(r.network.topology, r.network.x),
+            0.5 * triangle_shear(sheared.topology, sheared.x));
   // Still on the original shape, and Delaunay on it.
   const TriangleMeshSurface original(sheared);
   double worst = 0;
   for (int i = 0; i < r.network.x.cols(); ++i)
-    worst = std::max(worst, (original.closest(r.network.x.col(i)).point - r.network.x.col(i)).norm());
+    worst =
+        std::max(worst, (original.closest(r.network.x.col(i)).point - r.network.x.col(i)).norm());
   EXPECT_LT(worst, 1e-9 * shape.R);
   EXPECT_EQ(FlipMesh(r.network.topology).count_non_delaunay(r.network.x, FlipCriterion::angles), 0);
   EXPECT_NEAR(total_area(r.network.topology, r.network.x) / area, 1, 0.02);

@@ -19,7 +19,8 @@ Points random_patch(int n, double R, double half_angle, double gap, uint64_t see
   Points x(3, n);
   int k = 0;
   while (k < n) {
-    const Eigen::Vector3d d = Eigen::Vector3d(u(rng) * half_angle, u(rng) * half_angle, 1).normalized();
+    const Eigen::Vector3d d =
+        Eigen::Vector3d(u(rng) * half_angle, u(rng) * half_angle, 1).normalized();
     const Eigen::Vector3d p = R * d;
     bool ok = true;
     for (int j = 0; j < k; ++j) ok = ok && (x.col(j) - p).norm() > gap;
@@ -60,8 +61,9 @@ TEST_P(LiquidForces, ReferenceForcesMatchFiniteDifferences) {
       Points xp = x, xm = x;
       xp(k, i) += h;
       xm(k, i) -= h;
-      const double fd = -(liquid_energy_reference(p, xp, nullptr) -
-                          liquid_energy_reference(p, xm, nullptr)) / (2 * h);
+      const double fd =
+          -(liquid_energy_reference(p, xp, nullptr) - liquid_energy_reference(p, xm, nullptr)) /
+          (2 * h);
       worst = std::max(worst, std::abs(fd - f(k, i)));
     }
   EXPECT_LT(worst / scale, 1e-6) << "largest force " << scale;
