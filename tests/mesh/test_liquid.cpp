@@ -39,7 +39,7 @@ TEST(Liquid, TriangularLatticeConstantOfLennardJones) {
   EXPECT_GT(std::abs(a25 - 1.11145), 1e-4);
   const LiquidPotential p = LiquidPotential::lennard_jones(75.0);
   EXPECT_NEAR(p.sigma_nm * a25, 75.0, 1e-9);
-  // a25 really is the minimum of the lattice energy: a 0.1% strain raises the pressure sign.
+  // The cut potential is slightly softer at long range: within a few percent of the uncut value.
   EXPECT_GT(a25, 1.05);
   EXPECT_LT(a25, 1.15);
 }
