@@ -4,7 +4,9 @@ add_library(erythro_minimizers
   solver.cpp
   newton.cpp
   lbfgs.cpp
-  stability.cpp)
+  stability.cpp
+  cgmd.cpp
+  fire.cpp)
 target_include_directories(erythro_minimizers PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(erythro_minimizers SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(erythro_minimizers PUBLIC erythro_core

@@ -33,6 +33,10 @@ bool EnergyProblem::hessian(const Eigen::VectorXd& x, core::Hessian& H,
   return energy_.hessian(points(x), H, kind);
 }
 
+std::string EnergyProblem::describe_infeasibility(const Eigen::VectorXd& x) const {
+  return core::describe_infeasibility(energy_, points(x));
+}
+
 namespace {
 
 // Smallest t > 0 with c0 + c1 t + c2 t^2 = 0, given c0 > 0 (the quadratic starts positive);

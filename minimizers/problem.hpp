@@ -2,7 +2,9 @@
 // What a solver sees of an energy: value, gradient, Hessian and the largest feasible step.
 // The Newton and L-BFGS minimizers (and the CGMD integrator) use only this interface.
 #include <Eigen/Core>
+#include <cmath>
 #include <limits>
+#include <string>
 
 #include "core/energy.hpp"
 #include "core/hessian.hpp"
@@ -31,6 +33,10 @@ class Problem {
     (void)x, (void)d;
     return std::numeric_limits<double>::infinity();
   }
+  // Why x is outside the domain, in words (for error messages); empty if it is inside.
+  virtual std::string describe_infeasibility(const Eigen::VectorXd& x) const {
+    return std::isfinite(value(x, nullptr)) ? std::string() : "outside the energy's domain";
+  }
 };
 
 // Eq. 1 over the junction positions. Its domain: every link shorter than its Lmax and every
@@ -43,6 +49,7 @@ class EnergyProblem : public Problem {
   double value(const Eigen::VectorXd& x, Eigen::VectorXd* gradient) const override;
   bool hessian(const Eigen::VectorXd& x, core::Hessian& H, core::HessianKind kind) const override;
   double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& d) const override;
+  std::string describe_infeasibility(const Eigen::VectorXd& x) const override;
   const core::Energy& energy() const { return energy_; }
 
  private:

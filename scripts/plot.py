@@ -6,6 +6,9 @@
     python3 scripts/plot.py deflation DIR  # DIR/deflation.png (sections), deflation_renders.png
     python3 scripts/plot.py network DIR    # DIR/render.png: balls by degree (paper Figs. 2-3),
                                            # DIR/rdf.png if DIR/rdf.csv exists
+    python3 scripts/plot.py md DIR         # DIR/md.png: temperature, energy (and diameters)
+                                           # against time of a CGMD run
+    python3 scripts/plot.py md-check DIR   # DIR/md_check.png: CGMD against Newton
 
 erythro runs this itself at the end of a study (unless --no-plot); it needs only python3 and
 matplotlib (Debian: python3-matplotlib, installed by scripts/setup.sh).
@@ -420,9 +423,59 @@ def network(d):
         save(fig, os.path.join(d, "rdf.png"))
 
 
+def md(d):
+    """Temperature, energy and (under load) the tweezers diameters against time of a CGMD run,
+    with the averaging window shaded and the averages with their errors."""
+    rows = read_csv(os.path.join(d, "md.csv"))
+    with open(os.path.join(d, "md.json")) as f:
+        info = json.load(f)
+    loaded = "axial_um" in rows[0]
+    t = [v * 1e-3 for v in column(rows, "time_ns")]  # us
+    avg = info["averages"]
+    t_eq = info["equilibration_steps"] * info["dt_ns"] * 1e-3
+    panels = [("temperature_K", "temperature (K)"), ("energy_pN_nm", "energy (pN nm)")]
+    if loaded:
+        panels += [("axial_um", "axial diameter (um)"), ("transverse_um", "transverse (um)")]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(6.4, 2.0 * len(panels)), sharex=True)
+    for ax, (key, label) in zip(axes, panels):
+        ax.plot(t, column(rows, key), "-", lw=0.8, color="C0")
+        ax.axvspan(t_eq, t[-1], color="0.9", zorder=-1)
+        if key in avg:
+            a = avg[key]
+            ax.axhline(a["mean"], color="C3", lw=1,
+                       label="mean %.5g +- %.2g" % (a["mean"], a["error"]))
+            ax.legend(loc="best", fontsize=8)
+        ax.set_ylabel(label)
+    axes[-1].set_xlabel("time (us, fictitious mass %.0e Da)" % info["settings"]["mass_Da"])
+    axes[0].set_title("CGMD: %d steps of %.3g ns, %s" % (info["steps"], info["dt_ns"],
+                      "%g pN" % info["settings"]["tweezers_force_pN"]))
+    save(fig, os.path.join(d, "md.png"))
+
+
+def md_check(d):
+    """CGMD time averages at 300 K against the quasi-static Newton diameters."""
+    with open(os.path.join(d, "md_check.json")) as f:
+        info = json.load(f)
+    pts = info["forces"]
+    F = [p["force_pN"] for p in pts]
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    for key, color, name in (("axial_um", "C0", "axial"), ("transverse_um", "C3", "transverse")):
+        ax.plot(F, [p["newton"][key] for p in pts], "-", color=color, lw=1.5,
+                label="Newton, %s" % name)
+        ax.errorbar(F, [p["md"][key]["mean"] for p in pts],
+                    yerr=[2 * p["md"][key]["error"] for p in pts], fmt="o", color=color,
+                    ms=5, capsize=3, label="CGMD 300 K, %s (2 s.e.)" % name)
+    ax.set_xlabel("total force F (pN)")
+    ax.set_ylabel("diameter (um)")
+    ax.set_title("CGMD against quasi-static Newton, %d vertices" % info["vertices"])
+    ax.legend(loc="best", fontsize=8)
+    ax.grid(alpha=0.3)
+    save(fig, os.path.join(d, "md_check.png"))
+
+
 def main(argv):
     kinds = {"tweezers": tweezers, "sections": sections, "deflation": deflation,
-             "network": network}
+             "network": network, "md": md, "md-check": md_check}
     if len(argv) != 3 or argv[1] not in kinds:
         print(__doc__, file=sys.stderr)
         return 2

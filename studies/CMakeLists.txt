@@ -5,6 +5,9 @@ add_library(erythro_studies
   experiment.cpp
   figures.cpp
   generate.cpp
+  interrupt.cpp
+  md.cpp
+  md_check.cpp
   network.cpp
   relax.cpp
   report.cpp
@@ -17,6 +20,7 @@ target_link_libraries(erythro_studies PUBLIC erythro_minimizers nlohmann_json::n
 target_compile_definitions(erythro_studies PRIVATE ERYTHRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(erythro main.cpp cmd_demo.cpp cmd_energy.cpp cmd_mesh.cpp cmd_moduli.cpp
-  cmd_sphere_bending.cpp cmd_relax.cpp cmd_fig4.cpp cmd_stretch.cpp cmd_deflate.cpp cmd_generate.cpp)
+  cmd_sphere_bending.cpp cmd_relax.cpp cmd_fig4.cpp cmd_stretch.cpp cmd_deflate.cpp cmd_generate.cpp
+  cmd_md.cpp)
 target_link_libraries(erythro PRIVATE erythro_studies OpenMP::OpenMP_CXX)
 set_target_properties(erythro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

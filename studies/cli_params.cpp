@@ -79,6 +79,37 @@ void add_reference_mesh_option(CLI::App& app, std::string& reference_mesh) {
                  "[the mesh itself]");
 }
 
+void NetworkFlags::add_to(CLI::App& app) {
+  options_["mesh"] = app.add_option("mesh", values_.mesh,
+                                    "network file (.off or .ply) [the default network: the "
+                                    "paper's, on the biconcave surface]");
+  options_["reference_mesh"] = app.add_option("--reference-mesh", values_.reference_mesh,
+                                              "geometry that sets the desired area and volume and "
+                                              "the per-link reference [the mesh itself]");
+  options_["level"] = app.add_option("--level", values_.level,
+                                     "default network: icosahedron level before decimation [6]")
+                          ->check(CLI::Range(1, 8));
+  options_["vertices"] = app.add_option("--vertices", values_.vertices,
+                                        "default network: vertices kept [28673, the paper's]")
+                             ->check(CLI::PositiveNumber);
+  options_["seed"] = app.add_option("--seed", values_.seed, "default network: decimation seed [1]");
+  options_["shape"] =
+      app.add_option("--shape", values_.shape, "default network: sphere or biconcave [biconcave]")
+          ->check(CLI::IsMember({"sphere", "biconcave"}));
+}
+
+NetworkSpec NetworkFlags::resolve(const Scene& scene, NetworkSpec defaults) const {
+  NetworkSpec spec = NetworkSpec::from_scene(scene, std::move(defaults));
+  auto given = [&](const char* name) { return options_.at(name)->count() > 0; };
+  if (given("mesh")) spec.mesh = values_.mesh;
+  if (given("reference_mesh")) spec.reference_mesh = values_.reference_mesh;
+  if (given("level")) spec.level = values_.level;
+  if (given("vertices")) spec.vertices = values_.vertices;
+  if (given("seed")) spec.seed = values_.seed;
+  if (given("shape")) spec.shape = values_.shape;
+  return spec;
+}
+
 void add_network_input_options(CLI::App& app, std::string& reference_mesh, double& tweezers_force) {
   add_reference_mesh_option(app, reference_mesh);
   app.add_option("--tweezers-force", tweezers_force,

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/parameters.hpp"
+#include "studies/network.hpp"
 #include "studies/scene.hpp"
 
 namespace erythro::studies {
@@ -42,6 +43,18 @@ class ParameterFlags {
 };
 
 nlohmann::json to_json(const core::Parameters& p);
+
+// The start network of a study, as flags: MESH (positional), --reference-mesh, and for the
+// default network --level, --vertices, --seed and --shape. Flags override the scene's [network].
+class NetworkFlags {
+ public:
+  void add_to(CLI::App& app);
+  NetworkSpec resolve(const Scene& scene, NetworkSpec defaults = {}) const;
+
+ private:
+  NetworkSpec values_;
+  std::map<std::string, CLI::Option*> options_;
+};
 
 // --reference-mesh and --tweezers-force, for the commands that read a network (read_network).
 void add_network_input_options(CLI::App& app, std::string& reference_mesh, double& tweezers_force);

@@ -17,5 +17,7 @@ Action add_fig4_command(CLI::App& app);
 Action add_stretch_command(CLI::App& app);
 Action add_deflate_command(CLI::App& app);
 Action add_generate_command(CLI::App& app);
+Action add_md_command(CLI::App& app);
+Action add_md_check_command(CLI::App& app);
 
 }  // namespace erythro::studies

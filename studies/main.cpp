@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   add(erythro::studies::add_stretch_command(app));
   add(erythro::studies::add_deflate_command(app));
   add(erythro::studies::add_generate_command(app));
+  add(erythro::studies::add_md_command(app));
+  add(erythro::studies::add_md_check_command(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

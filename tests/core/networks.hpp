@@ -2,6 +2,8 @@
 // Helpers shared by the tests of the energy, its Hessian and the minimizers.
 #include <random>
 
+#include "core/parameters.hpp"
+#include "mesh/generators.hpp"
 #include "mesh/surface.hpp"
 
 namespace erythro::test_support {
@@ -19,6 +21,20 @@ inline mesh::Points perturbed(const mesh::Points& x, double amplitude, uint64_t 
   mesh::Points y = x;
   for (int i = 0; i < y.size(); ++i) y.data()[i] += u(rng);
   return y;
+}
+
+// A small closed network for the solvers: the level-3 icosphere of radius 1 um decimated to
+// 150 junctions (seeded), with the paper's tweezers parameters coarse-grained to its mean link
+// length so that its moduli are the paper's.
+struct SmallNetwork {
+  mesh::Surface s;
+  core::Parameters p;
+};
+inline SmallNetwork small_network(uint64_t seed) {
+  SmallNetwork n;
+  n.s = mesh::decimate(mesh::icosphere(3, 1000.0), 150, seed);
+  n.p = core::Parameters::tweezers().coarse_grained(mean_link_length(n.s));
+  return n;
 }
 
 }  // namespace erythro::test_support

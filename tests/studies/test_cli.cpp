@@ -29,6 +29,7 @@ using nlohmann::json;
 using ::testing::AllOf;
 using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using Args = std::vector<std::string>;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -827,7 +828,7 @@ TEST_F(Cli, EveryShippedSceneResolves) {
     if (e.path().extension() != ".toml") continue;
     const std::string text = read_text(e.path());
     std::string study = "stretch";
-    for (const char* name : {"deflate", "generate"})
+    for (const char* name : {"deflate", "generate", "md", "md-check"})
       if (text.find("study = \"" + std::string(name) + "\"") != std::string::npos) study = name;
     Args args = {study, "--scene", e.path().string(), "--out", file("x"), "--dry-run"};
     // A re-liquefaction scene takes its network from --mesh.
@@ -990,4 +991,135 @@ TEST_F(Cli, GenerateSceneErrorsNameTheKey) {
     EXPECT_THAT(r.err, HasSubstr(c.message)) << c.text;
     fs::remove(file("bad.toml"));
   }
+}
+
+// ---- erythro md and md-check (CGMD) ----------------------------------------------------------
+
+// A 500-vertex network on the biconcave surface (coarse-grained parameters) under 20 pN.
+const Args kSmallMd = {"md",        "--level",
+                       "3",         "--vertices",
+                       "500",       "--shape",
+                       "biconcave", "--tweezers-force",
+                       "20",        "--relax",
+                       "loaded",    "--sample-every",
+                       "50",        "--checkpoint-every",
+                       "100",       "--no-plot",
+                       "--quiet"};
+
+TEST_F(Cli, MdSamplesTheThermostattedRunAndResumesItBitForBit) {
+  const Result a = run(concat(kSmallMd, {"--out", file("a"), "--steps", "400"}));
+  ASSERT_EQ(a.status, 0) << a.err;
+  const std::string csv = read_text(file("a/md.csv"));
+  EXPECT_THAT(csv, ::testing::StartsWith("step,time_ns,temperature_K,energy_pN_nm,kinetic_pN_nm,"
+                                         "total_pN_nm,residual_rms_pN,axial_um,transverse_um\n"));
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 9);  // steps 0, 50, ..., 400
+  const json j = json::parse(read_text(file("a/md.json")));
+  EXPECT_EQ(j["steps"], 400);
+  EXPECT_TRUE(j["completed"]);
+  EXPECT_NEAR(j["omega_max_dt"].get<double>(), 0.1, 1e-3);  // the time step rule
+  EXPECT_NEAR(j["mass_pN_ns2_per_nm"].get<double>(), 1e7 * 1.66053906660e-6, 1e-9);
+  EXPECT_EQ(j["degrees_of_freedom"], 3 * 500 - 3);
+  // Started at 300 K exactly, held near it by the thermostat.
+  const double T = j["averages"]["temperature_K"]["mean"].get<double>();
+  EXPECT_GT(T, 200);
+  EXPECT_LT(T, 400);
+  EXPECT_THAT(csv, HasSubstr("\n0,0,300,"));
+  for (const char* f : {"md.csv", "md.json", "final.ply", "mean.ply", "md.checkpoint"})
+    EXPECT_TRUE(fs::exists(file("a/") + f)) << f;
+
+  // The same run in two parts: the second continues from the checkpoint of the first.
+  const Result b1 = run(concat(kSmallMd, {"--out", file("b"), "--steps", "200"}));
+  ASSERT_EQ(b1.status, 0) << b1.err;
+  const Result b2 = run(concat(kSmallMd, {"--out", file("b"), "--steps", "400", "--resume"}));
+  ASSERT_EQ(b2.status, 0) << b2.err;
+  EXPECT_EQ(read_text(file("b/md.csv")), csv);
+  EXPECT_EQ(read_text(file("b/final.ply")), read_text(file("a/final.ply")));
+
+  // Resuming with other settings is refused by name.
+  const Result c = run(concat(
+      kSmallMd, {"--out", file("b"), "--steps", "600", "--resume", "--thermostat-steps", "200"}));
+  EXPECT_EQ(c.status, 2);
+  EXPECT_THAT(c.err, AllOf(HasSubstr("md.checkpoint"), HasSubstr("'thermostat_steps' differs")));
+}
+
+TEST_F(Cli, MdInterruptedKeepsItsStepsAndResumes) {
+  // SIGINT once the first checkpoint is there: the run finishes its step, writes everything
+  // and exits 130; --resume then completes it.
+  const std::string out = file("i");
+  std::string cmd = shell_quote(ERYTHRO_BINARY);
+  for (const auto& arg : concat(kSmallMd, {"--out", out, "--steps", "100000000"}))
+    cmd += " " + shell_quote(arg);
+  const std::string script = cmd + " 2>/dev/null & pid=$!; for i in $(seq 600); do [ -e " +
+                             shell_quote(out + "/md.checkpoint") +
+                             " ] && break; sleep 0.1; done; kill -INT $pid; wait $pid; echo $?";
+  FILE* pipe = ::popen(("bash -c " + shell_quote(script)).c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  char buf[64] = {};
+  ASSERT_NE(std::fgets(buf, sizeof buf, pipe), nullptr);
+  ::pclose(pipe);
+  EXPECT_EQ(std::atoi(buf), 130);
+  const json j = json::parse(read_text(out + "/md.json"));
+  EXPECT_TRUE(j["interrupted"]);
+  EXPECT_FALSE(j["completed"]);
+  const int64_t done = j["steps"].get<int64_t>();
+  EXPECT_GE(done, 100);
+  const std::string csv = read_text(out + "/md.csv");
+  EXPECT_THAT(csv, Not(HasSubstr("nan")));
+  const Result r =
+      run(concat(kSmallMd, {"--out", out, "--steps", std::to_string(done + 100), "--resume"}));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json::parse(read_text(out + "/md.json"))["steps"], done + 100);
+}
+
+TEST_F(Cli, MdWithATooLargeTimeStepStopsWithTheReason) {
+  const Result r = run(concat(kSmallMd, {"--out", file("u"), "--steps", "5000", "--dt", "200"}));
+  EXPECT_EQ(r.status, 4);
+  EXPECT_THAT(r.err, ContainsRegex("md stopped: step [0-9]+: (the energy blew up|the predicted "
+                                   "positions left the energy's domain)"));
+  const std::string csv = read_text(file("u/md.csv"));  // the steps done, all finite
+  EXPECT_THAT(csv, Not(HasSubstr("nan")));
+  EXPECT_THAT(csv, Not(HasSubstr("inf")));
+  EXPECT_FALSE(json::parse(read_text(file("u/md.json")))["failure"].get<std::string>().empty());
+}
+
+TEST_F(Cli, MdRejectsBadSettingsByName) {
+  EXPECT_THAT(run_failing(concat(kSmallMd, {"--out", file("x"), "--omega-dt", "0.5"})).err,
+              HasSubstr("--omega-dt"));
+  EXPECT_THAT(run_failing(concat(kSmallMd, {"--out", file("x"), "--relax", "maybe"})).err,
+              HasSubstr("--relax"));
+  std::ofstream(file("bad.toml")) << "study = \"md\"\n[md]\nstep = 10\n";
+  const Result r = run_failing({"md", "--scene", file("bad.toml"), "--out", file("x")});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("bad.toml:3: unknown key 'md.step'"));
+}
+
+TEST_F(Cli, MdCheckDampedRunAndFireReachNewtonsMinimum) {
+  std::ofstream(file("c.toml")) << "study = \"md-check\"\n"
+                                << kSmallNetwork << "shape = \"biconcave\"\n"
+                                << "[md_check]\nforces_pN = [5]\nthermal_steps = 4000\n"
+                                   "equilibration_steps = 1000\ndamped_max_steps = 400000\n"
+                                   "plot = false\n";
+  const Result r = run({"md-check", "--scene", file("c.toml"), "--out", file("c"), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(read_text(file("c/md_check.json")));
+  ASSERT_EQ(j["forces"].size(), 1u);
+  const json& f = j["forces"][0];
+  EXPECT_TRUE(f["newton"]["converged"]);
+  for (const char* m : {"damped", "fire"}) {
+    // Both MD-style minimizers reach the Newton minimum: 1e-5 pN RMS, within 0.01 kBT, the
+    // diameters within 0.1% (the time to solution is when they got there for good).
+    EXPECT_LE(f[m]["residual_rms_pN"].get<double>(), 1e-5) << m;
+    EXPECT_LT(std::abs(f[m]["energy_diff_kBT"].get<double>()), 1e-2) << m << f.dump();
+    EXPECT_GE(f[m]["time_to_accuracy_s"].get<double>(), 0) << m;
+    for (const char* d : {"axial_um", "transverse_um"})
+      EXPECT_NEAR(f[m][d].get<double>(), f["newton"][d].get<double>(),
+                  1e-3 * f["newton"][d].get<double>())
+          << m << " " << d;
+  }
+  // The damped run (Berendsen at T0 = 0: the slowest modes overdamped) is the slower by far.
+  EXPECT_GT(f["damped"]["steps"].get<int64_t>(), 10 * f["fire"]["steps"].get<int64_t>());
+  EXPECT_NEAR(f["md"]["temperature_K"]["mean"].get<double>(), 300, 30);
+  EXPECT_TRUE(fs::exists(file("c/md_check.csv")));
+  EXPECT_TRUE(fs::exists(file("c/F5pN/md.csv")));
+  EXPECT_TRUE(fs::exists(file("c/F5pN/damped.csv")));
 }

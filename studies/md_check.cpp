@@ -1,0 +1,256 @@
+#include "studies/md_check.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/energy.hpp"
+#include "core/units.hpp"
+#include "mesh/atomic_file.hpp"
+#include "mesh/error.hpp"
+#include "minimizers/fire.hpp"
+#include "studies/md.hpp"
+#include "studies/relax.hpp"
+#include "studies/tweezers.hpp"
+
+namespace erythro::studies {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// One point on the way of an MD-style minimizer to the minimum.
+struct Approach {
+  int64_t step;
+  double wall_s, energy, residual_rms_pN;
+  Diameters d;
+};
+
+// The wall time from which the diameters stay within `accuracy` (relative) of the reference's:
+// the first sample after the last one outside; -1 if the last sample is outside.
+double time_to_accuracy(const std::vector<Approach>& a, const Diameters& ref, double accuracy) {
+  auto inside = [&](const Diameters& d) {
+    return std::abs(d.axial_um - ref.axial_um) <= accuracy * ref.axial_um &&
+           std::abs(d.transverse_um - ref.transverse_um) <= accuracy * ref.transverse_um;
+  };
+  for (size_t i = a.size(); i-- > 0;)
+    if (!inside(a[i].d)) return i + 1 < a.size() ? a[i + 1].wall_s : -1.0;
+  return a.empty() ? -1.0 : a.front().wall_s;
+}
+
+nlohmann::json approach_json(const std::vector<Approach>& a, const Diameters& ref,
+                             double newton_energy, double accuracy) {
+  const Approach& last = a.back();
+  return {{"steps", last.step},
+          {"wall_s", last.wall_s},
+          {"energy_pN_nm", last.energy},
+          {"energy_diff_pN_nm", last.energy - newton_energy},
+          {"energy_diff_kBT", (last.energy - newton_energy) / core::units::kBT},
+          {"residual_rms_pN", last.residual_rms_pN},
+          {"axial_um", last.d.axial_um},
+          {"transverse_um", last.d.transverse_um},
+          {"time_to_accuracy_s", time_to_accuracy(a, ref, accuracy)}};
+}
+
+}  // namespace
+
+nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& reference,
+                        const core::Parameters& params, const MdCheckSettings& s,
+                        const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  const std::vector<core::PointLoad> unit = core::tweezers_loads(start.x, 1.0);
+  // The common start: the network relaxed at F = 0.
+  mesh::Points x0 = start.x;
+  RelaxSettings rs;
+  rs.tolerances.residual_rms_pN = s.newton_residual_pN;
+  minimizers::Newton newton;
+  {
+    const core::Energy e(start.topology, params, reference);
+    const minimizers::Report r = relax(e, x0, rs, &newton);
+    if (!minimizers::converged(r.stop))
+      throw Error("md-check: the relaxation at F = 0 did not converge: " + r.message);
+    if (s.progress)
+      std::fprintf(stderr, "md-check: relaxed at F = 0 in %d Newton steps, %.1f s\n", r.iterations,
+                   r.wall_s);
+  }
+  nlohmann::json forces = nlohmann::json::array();
+  std::ostringstream csv;
+  csv << "force_pN,method,axial_um,axial_err_um,transverse_um,transverse_err_um,energy_pN_nm,"
+         "steps,wall_s,time_to_accuracy_s\n";
+  char line[512];
+  for (double F : s.forces_pN) {
+    std::vector<core::PointLoad> loads = unit;
+    for (auto& l : loads) l.force *= F;
+    const core::Energy energy(start.topology, params, reference, loads);
+    const minimizers::EnergyProblem problem(energy);
+    char name[64];
+    std::snprintf(name, sizeof name, "F%gpN", F);
+    const std::string fdir = dir + "/" + name;
+    std::filesystem::create_directories(fdir);
+
+    // Newton, straight from the F = 0 shape (one load step).
+    mesh::Points xn = x0;
+    const minimizers::Report rn = relax(energy, xn, rs, &newton);
+    const Diameters dn = tweezers_diameters(xn, unit);
+    if (s.progress)
+      std::fprintf(stderr,
+                   "md-check: F = %g pN: Newton %s in %d steps, %.2f s: axial %.4f um, "
+                   "transverse %.4f um\n",
+                   F, minimizers::to_string(rn.stop), rn.iterations, rn.wall_s, dn.axial_um,
+                   dn.transverse_um);
+    nlohmann::json j = {{"force_pN", F},
+                        {"newton",
+                         {{"axial_um", dn.axial_um},
+                          {"transverse_um", dn.transverse_um},
+                          {"energy_pN_nm", rn.energy},
+                          {"iterations", rn.iterations},
+                          {"wall_s", rn.wall_s},
+                          {"converged", minimizers::converged(rn.stop)}}}};
+    std::snprintf(line, sizeof line, "%g,newton,%.10g,0,%.10g,0,%.12g,%d,%.6g,%.6g\n", F,
+                  dn.axial_um, dn.transverse_um, rn.energy, rn.iterations, rn.wall_s, rn.wall_s);
+    csv << line;
+
+    // The damped CGMD run (T0 = 0) and FIRE from the F = 0 shape.
+    std::ostringstream dcsv;
+    dcsv << "method,step,wall_s,energy_pN_nm,residual_rms_pN,axial_um,transverse_um\n";
+    auto record = [&](const char* method, std::vector<Approach>& a, int64_t step,
+                      const Eigen::VectorXd& x, double wall) {
+      Eigen::VectorXd g;
+      const double e = problem.value(x, &g);
+      const Diameters d = tweezers_diameters(minimizers::points(x), unit);
+      a.push_back({step, wall, e, minimizers::residual(g).rms, d});
+      char l[256];
+      std::snprintf(l, sizeof l, "%s,%lld,%.6g,%.12g,%.6g,%.10g,%.10g\n", method,
+                    static_cast<long long>(step), wall, e, a.back().residual_rms_pN, d.axial_um,
+                    d.transverse_um);
+      dcsv << l;
+    };
+    std::vector<Approach> damped, fire_run;
+    {
+      minimizers::CgmdSettings c = s.cgmd;
+      c.temperature_K = 0;
+      c.initial_temperature_K = 0;
+      const auto t0 = Clock::now();
+      auto wall = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+      minimizers::Cgmd md(problem, minimizers::flat(x0), c);
+      record("damped", damped, 0, md.positions(), 0.0);
+      while (md.steps() < s.damped_max_steps &&
+             damped.back().residual_rms_pN > s.damped_residual_pN) {
+        for (int i = 0; i < s.sample_every; ++i)
+          if (!md.step())
+            throw Error("md-check: F = " + std::to_string(F) + " pN, damped run: " + md.failure());
+        // The sampling evaluation is outside the run's own cost: the clock pauses for it.
+        const double w = wall();
+        record("damped", damped, md.steps(), md.positions(), w);
+      }
+    }
+    {
+      minimizers::FireOptions fo;
+      fo.mass_Da = s.cgmd.mass_Da;
+      fo.omega_dt = s.cgmd.omega_dt;
+      fo.dt_ns = s.cgmd.dt_ns;
+      fo.tolerances.residual_rms_pN = s.damped_residual_pN;
+      fo.tolerances.max_iterations = static_cast<int>(s.damped_max_steps);
+      const auto t0 = Clock::now();
+      double paused = 0;
+      fo.observe_every = s.sample_every;
+      fo.observe = [&](int step, const Eigen::VectorXd& x) {
+        const auto t = Clock::now();
+        record("fire", fire_run, step, x, std::chrono::duration<double>(t - t0).count() - paused);
+        paused += std::chrono::duration<double>(Clock::now() - t).count();
+      };
+      Eigen::VectorXd x = minimizers::flat(x0);
+      const minimizers::Report r = minimizers::fire(problem, x, fo);
+      record("fire", fire_run, r.iterations, x, r.wall_s - paused);
+    }
+    write_atomically(fdir + "/damped.csv", [&](std::ostream& os) { os << dcsv.str(); });
+    for (auto [method, a] : {std::pair{"damped", &damped}, std::pair{"fire", &fire_run}}) {
+      j[method] = approach_json(*a, dn, rn.energy, s.accuracy);
+      const Approach& last = a->back();
+      std::snprintf(line, sizeof line, "%g,%s,%.10g,0,%.10g,0,%.12g,%lld,%.6g,%.6g\n", F, method,
+                    last.d.axial_um, last.d.transverse_um, last.energy,
+                    static_cast<long long>(last.step), last.wall_s,
+                    j[method]["time_to_accuracy_s"].get<double>());
+      csv << line;
+      if (s.progress)
+        std::fprintf(stderr,
+                     "md-check: F = %g pN: %s %lld steps, %.2f s: energy %+.2e kBT from "
+                     "Newton's, axial %.4f um, transverse %.4f um, within %.0e of Newton after "
+                     "%.2f s\n",
+                     F, method, static_cast<long long>(last.step), last.wall_s,
+                     j[method]["energy_diff_kBT"].get<double>(), last.d.axial_um,
+                     last.d.transverse_um, s.accuracy,
+                     j[method]["time_to_accuracy_s"].get<double>());
+    }
+
+    // Thermal CGMD at T0 from the F = 0 shape: averages after equilibration.
+    MdRunSettings run;
+    run.cgmd = s.cgmd;
+    run.steps = s.thermal_steps;
+    run.sample_every = s.sample_every;
+    run.checkpoint_every = std::max<int64_t>(s.thermal_steps / 10, 1);
+    run.equilibration_steps = s.equilibration_steps;
+    run.progress = s.progress;
+    run.progress_every_s = 30;
+    run.diameter_loads = unit;  // at F = 0 too
+    const nlohmann::json fingerprint = {{"study", "md-check"}, {"force_pN", F}};
+    const MdResult m = run_md(energy, {start.topology, s.thermal_from_newton ? xn : x0}, run, fdir,
+                              false, fingerprint);
+    if (!m.failure.empty())
+      throw Error("md-check: F = " + std::to_string(F) + " pN, thermal run: " + m.failure);
+    if (m.interrupted) throw Error("md-check: interrupted");
+    const auto& avg = m.summary["averages"];
+    nlohmann::json th = {{"steps", m.summary["steps"]},
+                         {"wall_s", m.summary["wall_s"]},
+                         {"temperature_K", avg["temperature_K"]},
+                         {"energy_pN_nm", avg["energy_pN_nm"]}};
+    for (const char* key : {"axial_um", "transverse_um"}) {
+      nlohmann::json a = avg[key];
+      const double ref = key == std::string("axial_um") ? dn.axial_um : dn.transverse_um;
+      a["diff_from_newton"] = a["mean"].get<double>() - ref;
+      a["rel_diff_from_newton"] = (a["mean"].get<double>() - ref) / ref;
+      th[key] = a;
+    }
+    // Equipartition: for a harmonic well, <U> - U_min = (n_dof / 2) kB T.
+    th["potential_excess_per_half_kBT_dof"] =
+        (avg["energy_pN_nm"]["mean"].get<double>() - rn.energy) /
+        (0.5 * m.summary["degrees_of_freedom"].get<int>() * minimizers::kBoltzmannPnNmPerK *
+         s.cgmd.temperature_K);
+    if (avg.contains("mean_shape")) {
+      nlohmann::json ms = avg["mean_shape"];
+      ms["axial_rel_diff_from_newton"] = (ms["axial_um"].get<double>() - dn.axial_um) / dn.axial_um;
+      ms["transverse_rel_diff_from_newton"] =
+          (ms["transverse_um"].get<double>() - dn.transverse_um) / dn.transverse_um;
+      th["mean_shape"] = ms;
+    }
+    j["md"] = th;
+    std::snprintf(line, sizeof line, "%g,cgmd_300K,%.10g,%.6g,%.10g,%.6g,%.12g,%lld,%.6g,\n", F,
+                  th["axial_um"]["mean"].get<double>(), th["axial_um"]["error"].get<double>(),
+                  th["transverse_um"]["mean"].get<double>(),
+                  th["transverse_um"]["error"].get<double>(),
+                  th["energy_pN_nm"]["mean"].get<double>(),
+                  static_cast<long long>(th["steps"].get<int64_t>()), th["wall_s"].get<double>());
+    csv << line;
+    if (s.progress)
+      std::fprintf(
+          stderr,
+          "md-check: F = %g pN: CGMD 300 K, %lld steps, %.1f s: axial %.4f +- %.4f um "
+          "(Newton %+.2f%%), transverse %.4f +- %.4f um (%+.2f%%); mean shape: axial "
+          "%+.2f%%, transverse %+.2f%%; <U> - U_Newton = %.3f (n_dof/2) kB T\n",
+          F, static_cast<long long>(th["steps"].get<int64_t>()), th["wall_s"].get<double>(),
+          th["axial_um"]["mean"].get<double>(), th["axial_um"]["error"].get<double>(),
+          100 * th["axial_um"]["rel_diff_from_newton"].get<double>(),
+          th["transverse_um"]["mean"].get<double>(), th["transverse_um"]["error"].get<double>(),
+          100 * th["transverse_um"]["rel_diff_from_newton"].get<double>(),
+          100 * th["mean_shape"]["axial_rel_diff_from_newton"].get<double>(),
+          100 * th["mean_shape"]["transverse_rel_diff_from_newton"].get<double>(),
+          th["potential_excess_per_half_kBT_dof"].get<double>());
+    forces.push_back(j);
+    write_atomically(dir + "/md_check.csv", [&](std::ostream& os) { os << csv.str(); });
+  }
+  return {{"vertices", start.topology.num_vertices()}, {"forces", forces}};
+}
+
+}  // namespace erythro::studies
