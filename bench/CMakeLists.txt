@@ -9,3 +9,6 @@ target_link_libraries(relax_convergence PRIVATE erythro_studies)
 
 add_executable(bench_liquid bench_liquid.cpp)
 target_link_libraries(bench_liquid PRIVATE erythro_mesh benchmark::benchmark)
+
+add_executable(bench_cgmd bench_cgmd.cpp)
+target_link_libraries(bench_cgmd PRIVATE erythro_studies benchmark::benchmark)

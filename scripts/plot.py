@@ -446,9 +446,12 @@ def md(d):
                        label="mean %.5g +- %.2g" % (a["mean"], a["error"]))
             ax.legend(loc="best", fontsize=8)
         ax.set_ylabel(label)
-    axes[-1].set_xlabel("time (us, fictitious mass %.0e Da)" % info["settings"]["mass_Da"])
-    axes[0].set_title("CGMD: %d steps of %.3g ns, %s" % (info["steps"], info["dt_ns"],
-                      "%g pN" % info["settings"]["tweezers_force_pN"]))
+    mass_Da = info["mass_pN_ns2_per_nm"] / 1.66053906660e-6
+    axes[-1].set_xlabel("time (us, fictitious mass %.0e Da)" % mass_Da)
+    settings = info.get("settings", {})
+    force = settings.get("tweezers_force_pN", settings.get("force_pN", 0))
+    axes[0].set_title("CGMD: %d steps of %.3g ns, F = %g pN" % (info["steps"], info["dt_ns"],
+                                                                force))
     save(fig, os.path.join(d, "md.png"))
 
 

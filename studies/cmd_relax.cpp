@@ -29,8 +29,9 @@ Action add_relax_command(CLI::App& app) {
       "mesh and DIR/summary.json");
   cmd->add_option("mesh", o->mesh, "network file (.off or .ply)")->required();
   cmd->add_option("--out", o->out, "output directory")->required();
-  cmd->add_option("--solver", o->solver, "newton (CHOLMOD) or lbfgs (NLopt) [newton]")
-      ->check(CLI::IsMember({"newton", "lbfgs"}));
+  cmd->add_option("--solver", o->solver,
+                  "newton (CHOLMOD), lbfgs (NLopt) or fire (damped MD) [newton]")
+      ->check(CLI::IsMember({"newton", "lbfgs", "fire"}));
   add_network_input_options(*cmd, o->reference_mesh, o->tweezers_force);
   auto& tol = o->settings.tolerances;
   cmd->add_option("--residual", tol.residual_rms_pN,

@@ -126,7 +126,9 @@ MdResult run_md(const core::Energy& energy, const mesh::Surface& start, const Md
   const std::string checkpoint = dir + "/md.checkpoint";
   const std::vector<core::PointLoad>& loads =
       s.diameter_loads.empty() ? energy.loads() : s.diameter_loads;
-  const bool loaded = !loads.empty(), free_cell = energy.loads().empty();
+  const bool loaded = !loads.empty();
+  bool free_cell = true;  // no external force: the cell may turn any way
+  for (const core::PointLoad& l : energy.loads()) free_cell = free_cell && l.force.isZero();
   MdResult out;
   double wall_before = 0;  // of the runs this one continues
   std::unique_ptr<minimizers::Cgmd> md;

@@ -81,7 +81,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
          "steps,wall_s,time_to_accuracy_s\n";
   char line[512];
   for (double F : s.forces_pN) {
-    std::vector<core::PointLoad> loads = unit;
+    std::vector<core::PointLoad> loads = F > 0 ? unit : std::vector<core::PointLoad>{};
     for (auto& l : loads) l.force *= F;
     const core::Energy energy(start.topology, params, reference, loads);
     const minimizers::EnergyProblem problem(energy);

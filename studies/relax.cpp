@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "mesh/error.hpp"
+#include "minimizers/fire.hpp"
 #include "minimizers/lbfgs.hpp"
 #include "studies/report.hpp"
 
@@ -13,14 +14,17 @@ namespace erythro::studies {
 SolverKind solver_from_string(const std::string& name) {
   if (name == "newton") return SolverKind::newton;
   if (name == "lbfgs") return SolverKind::lbfgs;
-  throw Error("--solver: unknown solver '" + name + "' (newton or lbfgs)");
+  if (name == "fire") return SolverKind::fire;
+  throw Error("--solver: unknown solver '" + name + "' (newton, lbfgs or fire)");
 }
 
 minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const RelaxSettings& s,
                          minimizers::Newton* newton) {
   const minimizers::EnergyProblem problem(energy);
   Eigen::VectorXd v = minimizers::flat(x);
-  const char* name = s.solver == SolverKind::newton ? "newton" : "lbfgs";
+  const char* name = s.solver == SolverKind::newton  ? "newton"
+                     : s.solver == SolverKind::lbfgs ? "lbfgs"
+                                                     : "fire";
   minimizers::ProgressCallback progress;
   if (s.log)
     progress = [&s, name](const minimizers::Progress& p) {
@@ -39,6 +43,12 @@ minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const Rela
     solver.options().tolerances = s.tolerances;
     solver.options().progress = progress;
     r = solver.minimize(problem, v);
+  } else if (s.solver == SolverKind::fire) {
+    minimizers::FireOptions o;
+    o.tolerances = s.tolerances;
+    o.progress = progress;
+    o.progress_every = 1000;
+    r = minimizers::fire(problem, v, o);
   } else {
     minimizers::LbfgsOptions o;
     o.tolerances = s.tolerances;

@@ -12,8 +12,9 @@
 
 namespace erythro::studies {
 
-enum class SolverKind { newton, lbfgs };
-SolverKind solver_from_string(const std::string& name);  // "newton" or "lbfgs"
+// Newton (CHOLMOD), L-BFGS (NLopt), or FIRE (damped MD with the CGMD mass and time step).
+enum class SolverKind { newton, lbfgs, fire };
+SolverKind solver_from_string(const std::string& name);  // "newton", "lbfgs" or "fire"
 
 struct RelaxSettings {
   SolverKind solver = SolverKind::newton;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -96,6 +97,10 @@ Relaxed relaxed(uint64_t seed) {
 TEST(Gear, IsFifthOrderOnAHarmonicOscillator) {
   const double e1 = harmonic_error(0.04), e2 = harmonic_error(0.02), e3 = harmonic_error(0.01);
   const double order12 = std::log2(e1 / e2), order23 = std::log2(e2 / e3);
+  std::printf(
+      "Gear on x'' = -x to t = 10: error %.3g, %.3g, %.3g at omega dt = 0.04, 0.02, "
+      "0.01; order %.2f, %.2f\n",
+      e1, e2, e3, order12, order23);
   // Halving dt divides the error by 2^5 = 32: wrong corrector coefficients (e.g. 3/20, those
   // for velocity-dependent forces) or a wrong predictor make it fall more slowly.
   EXPECT_NEAR(order23, 5.0, 0.3) << e1 << " " << e2 << " " << e3;
@@ -154,6 +159,10 @@ TEST(Cgmd, ConservesEnergyWithoutThermostatOnASmallMembrane) {
     if (i % 200 == 0)
       drift = std::max(drift, std::abs(md.potential_energy() + md.kinetic_energy() - h0));
   }
+  std::printf(
+      "NVE, 150 junctions, 20,000 steps: largest |H - H0| = %.3g pN nm = %.3g of "
+      "(n_dof/2) kB T; T at the end %.1f K\n",
+      drift, drift / kT_dof, md.temperature_K());
   // The total energy stays within 1e-3 of the thermal energy the run started with.
   EXPECT_LT(drift / kT_dof, 1e-3) << "drift " << drift << " pN nm";
   // The fluctuations share the energy: about half is potential after 20,000 steps.
@@ -191,6 +200,13 @@ TEST(Cgmd, ThermostatHoldsTheTemperatureAndEquipartition) {
   }
   T /= 30000;
   axis /= 30000;
+  std::printf(
+      "Berendsen 300 K, 150 junctions, 30,000 steps: <T> = %.2f K; kinetic energy per "
+      "axis / (n_dof/6) kB T = %.4f, %.4f, %.4f; configurational T = %.1f K\n",
+      T, axis[0] / (0.5 * (md.degrees_of_freedom() / 3.0) * kBoltzmannPnNmPerK * 300),
+      axis[1] / (0.5 * (md.degrees_of_freedom() / 3.0) * kBoltzmannPnNmPerK * 300),
+      axis[2] / (0.5 * (md.degrees_of_freedom() / 3.0) * kBoltzmannPnNmPerK * 300),
+      gg / trace / kBoltzmannPnNmPerK);
   EXPECT_NEAR(T, 300, 0.02 * 300);
   const double per_axis = 0.5 * (md.degrees_of_freedom() / 3.0) * kBoltzmannPnNmPerK * 300;
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(axis[a] / per_axis, 1.0, 0.05) << "axis " << a;
@@ -213,6 +229,8 @@ TEST(Cgmd, DampedRunAndFireReachTheNewtonMinimum) {
     md.potential_energy(&res);
   } while (res.rms > 1e-6 && steps < 400000);
   EXPECT_LE(res.rms, 1e-6) << steps << " steps";
+  std::printf("damped (T0 = 0) run: %d steps to 1e-6 pN RMS, energy %+.3g pN nm from Newton's\n",
+              steps, md.potential_energy() - r.energy_min);
   EXPECT_NEAR(md.potential_energy(), r.energy_min, 1e-9 * std::abs(r.energy_min));
 
   Eigen::VectorXd x = start;
@@ -221,6 +239,8 @@ TEST(Cgmd, DampedRunAndFireReachTheNewtonMinimum) {
   o.tolerances.max_iterations = 200000;
   const Report rep = fire(*r.problem, x, o);
   EXPECT_EQ(rep.stop, StopReason::residual) << rep.message;
+  std::printf("FIRE: %d steps to 1e-6 pN RMS, energy %+.3g pN nm from Newton's\n", rep.iterations,
+              rep.energy - r.energy_min);
   EXPECT_NEAR(rep.energy, r.energy_min, 1e-9 * std::abs(r.energy_min));
   // FIRE needs far fewer steps than the damped run.
   EXPECT_LT(rep.iterations, steps / 4) << rep.iterations << " FIRE steps, " << steps << " damped";
