@@ -625,6 +625,16 @@ TEST_F(Cli, RelaxConvergesAndWritesTheShapeAndSummary) {
   const json l = json::parse(read_text(file("lbfgs/summary.json")));
   EXPECT_NEAR(l["energy_pN_nm"]["total"].get<double>() / s["energy_pN_nm"]["total"].get<double>(),
               1.0, 1e-9);
+  // So does FIRE, damped MD with the CGMD mass and time step (linear convergence: ~20,000
+  // steps to 1e-5 pN here, against Newton's 10 iterations).
+  Args fire = {"relax", file("sphere.ply"), "--out", file("fire"),       "--solver",
+               "fire",  "--residual",       "1e-5",  "--max-iterations", "100000"};
+  fire.insert(fire.end(), scene.begin(), scene.end());
+  ASSERT_EQ(run(fire).status, 0);
+  const json f = json::parse(read_text(file("fire/summary.json")));
+  EXPECT_EQ(f["solver"], "fire");
+  EXPECT_NEAR(f["energy_pN_nm"]["total"].get<double>() / s["energy_pN_nm"]["total"].get<double>(),
+              1.0, 1e-7);  // 0.006 pN nm: the soft modes left at 1e-5 pN
 }
 
 TEST_F(Cli, RelaxRejectsAnUnknownSolverAndAnInfeasibleStart) {
