@@ -135,15 +135,23 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
       const auto t0 = Clock::now();
       auto wall = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
       minimizers::Cgmd md(problem, minimizers::flat(x0), c);
+      double next_progress = 30;
       record("damped", damped, 0, md.positions(), 0.0);
       while (md.steps() < s.damped_max_steps &&
              damped.back().residual_rms_pN > s.damped_residual_pN) {
         for (int i = 0; i < s.sample_every; ++i)
           if (!md.step())
             throw Error("md-check: F = " + std::to_string(F) + " pN, damped run: " + md.failure());
-        // The sampling evaluation is outside the run's own cost: the clock pauses for it.
         const double w = wall();
         record("damped", damped, md.steps(), md.positions(), w);
+        if (s.progress && w > next_progress) {
+          next_progress = w + 30;
+          std::fprintf(stderr,
+                       "md-check: F = %g pN: damped step %lld, residual %.3g pN RMS, axial %.4f "
+                       "um, transverse %.4f um, %.0f s\n",
+                       F, static_cast<long long>(md.steps()), damped.back().residual_rms_pN,
+                       damped.back().d.axial_um, damped.back().d.transverse_um, w);
+        }
       }
     }
     {
