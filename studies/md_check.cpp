@@ -169,6 +169,13 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
         record("fire", fire_run, step, x, std::chrono::duration<double>(t - t0).count() - paused);
         paused += std::chrono::duration<double>(Clock::now() - t).count();
       };
+      if (s.progress) {
+        fo.progress_every = 10000;
+        fo.progress = [F](const minimizers::Progress& p) {
+          std::fprintf(stderr, "md-check: F = %g pN: FIRE step %d, residual %.3g pN RMS, %.0f s\n",
+                       F, p.iteration, p.residual_rms_pN, p.wall_s);
+        };
+      }
       Eigen::VectorXd x = minimizers::flat(x0);
       const minimizers::Report r = minimizers::fire(problem, x, fo);
       record("fire", fire_run, r.iterations, x, r.wall_s - paused);
