@@ -134,9 +134,11 @@ MdResult run_md(const core::Energy& energy, const mesh::Surface& start, const Md
   std::unique_ptr<minimizers::Cgmd> md;
   double omega_max = 0;
   const int64_t eq = s.equilibration_steps >= 0 ? s.equilibration_steps : s.steps / 2;
-  // Sum of the positions at the samples after equilibration, for the mean shape.
+  // Sum of the positions at the samples from step mean_from on, for the mean shape. A resumed
+  // run keeps the mean_from of the run it continues (its sum holds those samples), even if a
+  // new step count moves `eq`; md.json reports it.
   Eigen::VectorXd position_sum = Eigen::VectorXd::Zero(problem.dimension());
-  int64_t position_count = 0;
+  int64_t position_count = 0, mean_from = eq;
   if (resume && std::filesystem::exists(checkpoint)) {
     std::string text;
     minimizers::GearState state =
@@ -152,6 +154,7 @@ MdResult run_md(const core::Energy& energy, const mesh::Surface& start, const Md
         throw Error(checkpoint + ": corrupt checkpoint (position_sum has the wrong size)");
       position_sum = Eigen::Map<const Eigen::VectorXd>(sum.data(), problem.dimension());
       position_count = j.at("position_count").get<int64_t>();
+      mean_from = j.at("mean_from_step").get<int64_t>();
     } catch (const nlohmann::json::exception& e) {
       throw Error(checkpoint + ": corrupt checkpoint (" + e.what() + ")");
     }
@@ -198,7 +201,7 @@ MdResult run_md(const core::Energy& energy, const mesh::Surface& start, const Md
       m.transverse_um = d.transverse_um;
     }
     out.samples.push_back(m);
-    if (m.step >= eq && m.step > 0 && m.step % s.sample_every == 0) {
+    if (m.step >= mean_from && m.step > 0 && m.step % s.sample_every == 0) {
       position_sum += x;
       ++position_count;
     }
@@ -216,6 +219,7 @@ MdResult run_md(const core::Energy& energy, const mesh::Surface& start, const Md
         {"wall_s", wall()},
         {"omega_max_per_ns", omega_max},
         {"position_count", position_count},
+        {"mean_from_step", mean_from},
         {"position_sum",
          std::vector<double>(position_sum.data(), position_sum.data() + position_sum.size())},
         {"samples", [&] {
@@ -291,7 +295,8 @@ MdResult run_md(const core::Energy& energy, const mesh::Surface& start, const Md
       const Diameters d = tweezers_diameters(minimizers::points(out.mean_x), loads);
       averages["mean_shape"] = {{"axial_um", d.axial_um},
                                 {"transverse_um", d.transverse_um},
-                                {"samples", position_count}};
+                                {"samples", position_count},
+                                {"from_step", mean_from}};
     }
   }
   const double total_wall = wall();

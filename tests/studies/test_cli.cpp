@@ -1037,13 +1037,21 @@ TEST_F(Cli, MdSamplesTheThermostattedRunAndResumesItBitForBit) {
   for (const char* f : {"md.csv", "md.json", "final.ply", "mean.ply", "md.checkpoint"})
     EXPECT_TRUE(fs::exists(file("a/") + f)) << f;
 
-  // The same run in two parts: the second continues from the checkpoint of the first.
-  const Result b1 = run(concat(kSmallMd, {"--out", file("b"), "--steps", "200"}));
+  // The same run in two parts: the second continues from the checkpoint of the first. With
+  // the averaging window fixed (by default it is the second half of --steps), the mean shape is
+  // the same too.
+  const Args window = {"--equilibration", "100"};
+  const Result a2 = run(concat(concat(kSmallMd, window), {"--out", file("a2"), "--steps", "400"}));
+  ASSERT_EQ(a2.status, 0) << a2.err;
+  const Result b1 = run(concat(concat(kSmallMd, window), {"--out", file("b"), "--steps", "200"}));
   ASSERT_EQ(b1.status, 0) << b1.err;
-  const Result b2 = run(concat(kSmallMd, {"--out", file("b"), "--steps", "400", "--resume"}));
+  const Result b2 =
+      run(concat(concat(kSmallMd, window), {"--out", file("b"), "--steps", "400", "--resume"}));
   ASSERT_EQ(b2.status, 0) << b2.err;
   EXPECT_EQ(read_text(file("b/md.csv")), csv);
   EXPECT_EQ(read_text(file("b/final.ply")), read_text(file("a/final.ply")));
+  EXPECT_EQ(read_text(file("b/mean.ply")), read_text(file("a2/mean.ply")));
+  EXPECT_EQ(json::parse(read_text(file("b/md.json")))["averages"]["mean_shape"]["from_step"], 100);
 
   // Resuming with other settings is refused by name.
   const Result c = run(concat(
