@@ -12,3 +12,9 @@ target_link_libraries(bench_liquid PRIVATE erythro_mesh benchmark::benchmark)
 
 add_executable(bench_cgmd bench_cgmd.cpp)
 target_link_libraries(bench_cgmd PRIVATE erythro_studies benchmark::benchmark)
+
+add_executable(runtime_vs_error runtime_vs_error.cpp)
+target_link_libraries(runtime_vs_error PRIVATE erythro_studies)
+
+add_executable(stress_study stress_study.cpp)
+target_link_libraries(stress_study PRIVATE erythro_studies)

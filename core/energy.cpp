@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -109,6 +110,24 @@ Energy::Energy(const mesh::Topology& topology, const Parameters& params,
       const double A0 =
           0.5 * kernels::area_normal(reference.col(f[0]), reference.col(f[1]), reference.col(f[2]))
                     .norm();
+      // A (nearly) degenerate reference triangle would give its plaquette a C_q of rounding
+      // noise, and forces of 1e13 pN on the solver's first step: refuse it. The threshold is far
+      // below any triangle a network has (1e-8 of the equilateral area still relaxes cleanly;
+      // bench/stress_study).
+      double longest = 0;
+      for (int l : topology.triangle_links()[t])
+        longest =
+            std::max(longest, (reference.col(links[l][0]) - reference.col(links[l][1])).norm());
+      const double equilateral = std::sqrt(3.0) / 4 * longest * longest;
+      if (!(A0 > 1e-10 * equilateral)) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "energy: triangle %d (%d, %d, %d) is degenerate in the reference geometry "
+                      "(area %.3g nm^2, %.2g of the equilateral triangle on its longest link): "
+                      "its stress-free C_q (Eq. 7) is undefined",
+                      t, f[0], f[1], f[2], A0, A0 / equilateral);
+        throw Error(buf);
+      }
       double sum = 0;
       for (int l : topology.triangle_links()[t]) sum += 0.5 * work[l];
       Cq_per_triangle_[t] = sum * std::pow(A0, p.q) / (2.0 * p.q);

@@ -3,7 +3,9 @@
 #include <Spectra/SymEigsSolver.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -262,6 +264,79 @@ GearState read_checkpoint(const std::string& path, int dimension, std::string* t
   if (!s.r.allFinite()) fail("the checkpoint holds non-finite values");
   if (text) *text = std::move(t);
   return s;
+}
+
+Report damped_cgmd(const Problem& problem, Eigen::VectorXd& x, const DampedCgmdOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto since = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  Report r;
+  r.solver = "cgmd";
+  Eigen::VectorXd g;
+  double e = problem.value(x, &g);
+  ++r.evaluations;
+  auto finish = [&](StopReason why, const std::string& message) {
+    r.stop = why;
+    r.message = message;
+    r.energy = e;
+    if (std::isfinite(e)) {
+      const Residual res = residual(g);
+      r.residual_rms_pN = res.rms;
+      r.residual_max_pN = res.max;
+    }
+    r.wall_s = since();
+    r.time.evaluation = r.wall_s;
+    return r;
+  };
+  if (!std::isfinite(e))
+    return finish(StopReason::infeasible_start,
+                  "the start is outside the energy's domain: " + problem.describe_infeasibility(x));
+  CgmdSettings s;
+  s.mass_Da = o.mass_Da;
+  s.temperature_K = 0;
+  s.initial_temperature_K = 0;
+  s.thermostat_steps = o.thermostat_steps;
+  s.dt_ns = o.dt_ns;
+  s.omega_dt = o.omega_dt;
+  Cgmd md(problem, x, s);
+  ++r.evaluations;  // the start's forces
+  const Tolerances& tol = o.tolerances;
+  const int every = std::max(1, o.check_every);
+  double e_window = e;
+  char buf[256];
+  for (;;) {
+    const Residual res = residual(g);
+    if (res.rms <= tol.residual_rms_pN && res.max <= tol.residual_max_pN) {
+      std::snprintf(buf, sizeof buf, "converged: force residual %.3g pN RMS, %.3g pN max", res.rms,
+                    res.max);
+      return finish(StopReason::residual, buf);
+    }
+    if (r.iterations >= tol.max_iterations)
+      return finish(StopReason::max_iterations, "stopped after the maximum number of steps");
+    if (since() > tol.max_wall_s)
+      return finish(StopReason::time_limit, "stopped at the time limit");
+    if (o.progress && r.iterations % o.progress_every < every)
+      o.progress({r.iterations, e, res.rms, res.max, md.dt_ns(), since(), "", 0, 0, 0});
+    for (int i = 0; i < every; ++i) {
+      if (!md.step()) {
+        x = md.positions();
+        e = problem.value(x, &g);
+        ++r.evaluations;
+        return finish(StopReason::solver_failure, "the damped run failed: " + md.failure());
+      }
+      ++r.iterations;
+      ++r.evaluations;
+    }
+    x = md.positions();
+    e = problem.value(x, &g);
+    ++r.evaluations;
+    if (tol.energy_rel > 0 && r.iterations % (10 * every) == 0) {
+      if (std::abs(e_window - e) <= tol.energy_rel * std::abs(e))
+        return finish(StopReason::energy_change,
+                      "converged: relative energy change over 10 checks below tolerance");
+      e_window = e;
+    }
+  }
 }
 
 }  // namespace erythro::minimizers

@@ -33,6 +33,7 @@
 #include <string>
 
 #include "minimizers/problem.hpp"
+#include "minimizers/solver.hpp"
 
 namespace erythro::minimizers {
 
@@ -119,5 +120,23 @@ class Cgmd {
 // missing, truncated or not a checkpoint of `dimension` coordinates.
 void write_checkpoint(const std::string& path, const GearState& state, const std::string& text);
 GearState read_checkpoint(const std::string& path, int dimension, std::string* text);
+
+// The paper's zero-temperature path as a minimizer: CGMD from rest with the Berendsen thermostat
+// at T0 = 0, so every step damps the velocities by sqrt(1 - dt / tau), stopped on the
+// tolerances. The force residual costs an extra evaluation, so it is measured every
+// `check_every` steps; max_iterations counts steps. Slow on soft shape modes (they are
+// overdamped; docs/studies.md, "CGMD against minimization"); kept as the reference for the
+// paper's way of finding quasi-static shapes, and for the run-time study.
+struct DampedCgmdOptions {
+  Tolerances tolerances;
+  double mass_Da = 1e7;
+  double dt_ns = 0, omega_dt = 0.1;  // the CGMD time-step rule (CgmdSettings)
+  double thermostat_steps = 300;     // tau, in steps
+  int check_every = 10;
+  ProgressCallback progress;  // every `progress_every` steps
+  int progress_every = 1000;
+};
+Report damped_cgmd(const Problem& problem, Eigen::VectorXd& x,
+                   const DampedCgmdOptions& options = {});
 
 }  // namespace erythro::minimizers

@@ -87,7 +87,8 @@ Report lbfgs(const Problem& problem, Eigen::VectorXd& x, const LbfgsOptions& o) 
   // The start itself.
   objective(n, x.data(), nullptr, &s);
   if (!std::isfinite(s.best_f))
-    return finish(StopReason::infeasible_start, "the start is outside the energy's domain");
+    return finish(StopReason::infeasible_start,
+                  "the start is outside the energy's domain: " + problem.describe_infeasibility(x));
   if (s.converged) return finish(StopReason::residual, "converged at the start");
 
   nlopt_result last = NLOPT_SUCCESS;
@@ -118,15 +119,24 @@ Report lbfgs(const Problem& problem, Eigen::VectorXd& x, const LbfgsOptions& o) 
       return finish(StopReason::time_limit, "stopped at the time limit");
     if (last == NLOPT_FTOL_REACHED && tol.energy_rel > 0)
       return finish(StopReason::energy_change, "converged: relative energy change below tolerance");
-    if (last < 0 && last != NLOPT_ROUNDOFF_LIMITED) {
+    if (last < 0 && last != NLOPT_ROUNDOFF_LIMITED && last != NLOPT_FAILURE) {
       std::snprintf(buf, sizeof buf, "NLopt failed: %s", nlopt_result_to_string(last));
       return finish(StopReason::solver_failure, buf);
     }
-    // Otherwise NLopt's line search ran into rounding (or it thinks it converged): restart.
+    // Otherwise NLopt's line search ran into rounding or the domain's wall (or it thinks it
+    // converged): restart from the best point.
   }
-  return finish(StopReason::line_search,
-                std::string("NLopt stopped (") + nlopt_result_to_string(last) +
-                    ") with the force residual above tolerance, after restarts");
+  // Typically rounding: NLopt's line search compares energies, and near the minimum their
+  // differences drown in the energy's last digits (about 1e-6 pN RMS on a 642-vertex cell,
+  // tests/studies/test_stress.cpp), where Newton still converges on the residual.
+  const Residual res = residual(s.best_g);
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "NLopt stopped (%s) at force residual %.3g pN RMS, above the tolerance %.3g, "
+                "after %d restarts (rounding limits its energy-based line search; Newton "
+                "converges further)",
+                nlopt_result_to_string(last), res.rms, tol.residual_rms_pN, o.restarts);
+  return finish(StopReason::line_search, buf);
 }
 
 }  // namespace erythro::minimizers

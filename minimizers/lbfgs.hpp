@@ -4,8 +4,10 @@
 // NLopt knows nothing of the energy's domain: a trial point outside it gets the value +inf (its
 // line search then shortens the step), and the run keeps the best feasible point it has seen.
 // NLopt stops on its own criteria (relative energy change, or when rounding limits its line
-// search); if the force residual is still above tolerance then, the run restarts from the best
-// point with a fresh memory, a few times, and otherwise reports why it stopped.
+// search, or with its generic FAILURE when the line search keeps hitting +inf, as after a
+// large random perturbation of the start); if the force residual is still above tolerance then,
+// the run restarts from the best point with a fresh memory, a few times, and otherwise reports
+// why it stopped.
 #include "minimizers/problem.hpp"
 #include "minimizers/solver.hpp"
 

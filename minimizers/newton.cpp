@@ -120,7 +120,8 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
     return r;
   };
   if (!std::isfinite(f))
-    return finish(StopReason::infeasible_start, "the start is outside the energy's domain");
+    return finish(StopReason::infeasible_start,
+                  "the start is outside the energy's domain: " + problem.describe_infeasibility(x));
 
   Factor& F = *factor_;
   core::Hessian H, Hp;  // the CG operator, and the matrix being factorized
@@ -128,6 +129,7 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
   double lm = o.shift_floor;
   const double g0 = g.norm();
   char buf[256];
+  int stalled = 0;  // consecutive steps at rounding level
   const core::HessianKind op_kind =
       o.hessian == HessianChoice::convex ? core::HessianKind::convex : core::HessianKind::exact;
   auto mean_diag = [](const core::Hessian& M) {
@@ -275,6 +277,19 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
       return finish(StopReason::line_search,
                     "the line search found no lower energy along the Newton direction");
     const double df = f - fn;
+    // Steps at rounding level (the domain's boundary, e.g. a plaquette of nearly zero area,
+    // blocks the direction) change nothing: stop after a few instead of spinning to the limit.
+    stalled = (alpha * d.norm() <= 1e-13 * (x.norm() + 1)) ? stalled + 1 : 0;
+    if (stalled >= 5) {
+      x.swap(xn);
+      g.swap(gn);
+      f = fn;
+      ++r.iterations;
+      return finish(StopReason::line_search,
+                    "no progress: 5 Newton steps in a row moved the vertices by rounding only; "
+                    "the boundary of the energy's domain (a link at Lmax, a plaquette of nearly "
+                    "zero area) blocks the direction");
+    }
     x.swap(xn);
     g.swap(gn);
     f = fn;

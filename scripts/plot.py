@@ -9,6 +9,8 @@
     python3 scripts/plot.py md DIR         # DIR/md.png: temperature, energy (and diameters)
                                            # against time of a CGMD run
     python3 scripts/plot.py md-check DIR   # DIR/md_check.png: CGMD against Newton
+    python3 scripts/plot.py runtime-vs-error DIR  # DIR/runtime_vs_error.png and summary.md
+                                           # from DIR/runs.json (bench/runtime_vs_error)
 
 erythro runs this itself at the end of a study (unless --no-plot); it needs only python3 and
 matplotlib (Debian: python3-matplotlib, installed by scripts/setup.sh).
@@ -476,9 +478,137 @@ def md_check(d):
     save(fig, os.path.join(d, "md_check.png"))
 
 
+RVE_REFERENCE = "L6/newton/1e-08/4"
+RVE_FORCES = (50.0, 100.0, 150.0, 200.0)
+
+
+def rve_errors(run, ref):
+    """Largest relative errors over the forces of RVE_FORCES: diameters (axial, transverse, both)
+    and the energy change E(F) - E(0), against the reference run."""
+    def at(r, F):
+        for p in r["points"]:
+            if abs(p["force_pN"] - F) < 1e-9:
+                return p
+        return None
+
+    ea = et = ee = 0.0
+    e0, r0 = at(run, 0.0)["energy_pN_nm"]["total"], at(ref, 0.0)["energy_pN_nm"]["total"]
+    for F in RVE_FORCES:
+        p, q = at(run, F), at(ref, F)
+        if p is None:
+            return None
+        ea = max(ea, abs(p["axial_um"] / q["axial_um"] - 1))
+        et = max(et, abs(p["transverse_um"] / q["transverse_um"] - 1))
+        dq = q["energy_pN_nm"]["total"] - r0
+        ee = max(ee, abs((p["energy_pN_nm"]["total"] - e0) / dq - 1))
+    return ea, et, max(ea, et), ee
+
+
+def fit_exponent(points):
+    """Least-squares slope of log y against log x."""
+    import math
+    xs = [math.log(x) for x, _ in points]
+    ys = [math.log(y) for _, y in points]
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
+
+
+def runtime_vs_error(d):
+    with open(os.path.join(d, "runs.json")) as f:
+        runs = json.load(f)
+    ref = next((r for r in runs if r["key"] == RVE_REFERENCE), None)
+    if ref is None:
+        print("plot.py: %s/runs.json has no reference run %s" % (d, RVE_REFERENCE),
+              file=sys.stderr)
+        sys.exit(1)
+    rows = []
+    for r in runs:
+        if r["key"] == RVE_REFERENCE:
+            continue
+        e = rve_errors(r, ref)
+        if e is not None:
+            rows.append(dict(r, err_axial=e[0], err_transverse=e[1], err=e[2], err_energy=e[3]))
+    rows.sort(key=lambda r: r["wall_s"])
+    front, best = [], float("inf")
+    for r in rows:
+        if r["converged"] and r["err"] < best:
+            best = r["err"]
+            front.append(r)
+    front_keys = {r["key"] for r in front}
+
+    def label(r):
+        return "%s %s %g pN, %d steps" % (r["network"], r["solver"], r["residual_pN"], r["steps"])
+
+    lines = ["| network | vertices | solver | residual pN | load steps | wall s | evaluations "
+             "| axial err | transverse err | energy err | converged | Pareto |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: (r["solver"], r["vertices"], -r["residual_pN"],
+                                         r["steps"])):
+        lines.append("| %s | %d | %s | %g | %d | %.2f | %d | %.2e | %.2e | %.2e | %s | %s |" % (
+            r["network"], r["vertices"], r["solver"], r["residual_pN"], r["steps"], r["wall_s"],
+            r["evaluations"], r["err_axial"], r["err_transverse"], r["err_energy"],
+            "yes" if r["converged"] else "no", "**yes**" if r["key"] in front_keys else ""))
+    lines += ["", "Cheapest configuration on the Pareto front for each accuracy (largest "
+              "relative diameter error at 50-200 pN):", ""]
+    for target in (1e-2, 1e-3, 1e-4):
+        pick = next((r for r in front if r["err"] <= target), None)
+        lines.append("- %g%%: %s" % (100 * target, "none measured" if pick is None else
+                                     "%s (%.2f s, error %.2e)" % (label(pick), pick["wall_s"],
+                                                                  pick["err"])))
+    lines += ["", "Cost against network size N, wall s ~ N^a, levels L3-L6 at one tolerance:", ""]
+    for solver in ("newton", "lbfgs", "fire", "cgmd"):
+        for tol in (1e-3, 1e-2, 1e-1):
+            pts = [(r["vertices"], r["wall_s"]) for r in rows
+                   if r["solver"] == solver and r["residual_pN"] == tol and r["steps"] == 4
+                   and r["network"].startswith("L") and r["converged"]]
+            if len(pts) >= 2:
+                lines.append("- %s at %g pN: a = %.2f (%s)" % (
+                    solver, tol, fit_exponent(pts),
+                    ", ".join("%d: %.2f s" % p for p in sorted(pts))))
+                break
+    disc = sorted((r["vertices"], r["err"]) for r in rows if r["solver"] == "newton"
+                  and r["residual_pN"] == 1e-8 and r["network"].startswith("L"))
+    if len(disc) >= 2:
+        lines += ["", "Discretization error of the converged curve against N (Newton, 1e-8 pN): "
+                  "error ~ N^%.2f (%s)" % (fit_exponent(disc), ", ".join(
+                      "%d: %.2e" % p for p in disc))]
+    text = "\n".join(lines) + "\n"
+    tmp = os.path.join(d, "summary.md.tmp")
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, os.path.join(d, "summary.md"))
+    print(text)
+
+    fig, ax = plt.subplots(figsize=(7.5, 5.2))
+    colors = {"newton": "C0", "lbfgs": "C1", "fire": "C2", "cgmd": "C3"}
+    markers = {"L3": "v", "L4": "s", "L5": "D", "L6": "o", "paper": "*"}
+    floor = 1e-7  # errors below it (solver runs on the reference network) are drawn at it
+    for r in rows:
+        ax.loglog(r["wall_s"], max(r["err"], floor), markers.get(r["network"], "x"),
+                  color=colors.get(r["solver"], "k"), ms=7 if r["converged"] else 4,
+                  mfc=colors.get(r["solver"], "k") if r["converged"] else "none", alpha=0.85)
+    ax.loglog([r["wall_s"] for r in front], [max(r["err"], floor) for r in front], "k-",
+              lw=1, alpha=0.6, label="Pareto front")
+    for s_, c in colors.items():
+        ax.plot([], [], "o", color=c, label=s_)
+    for n, m in markers.items():
+        ax.plot([], [], m, color="gray", label=n)
+    for t in (1e-2, 1e-3, 1e-4):
+        ax.axhline(t, color="gray", lw=0.5, ls=":")
+    ax.set_xlabel("wall time of the ramp 0-200 pN (s)")
+    ax.set_ylabel("largest relative diameter error, 50-200 pN")
+    ax.set_title("Tweezers ramp: run time against error (reference: L6 Newton 1e-8 pN)")
+    ax.legend(loc="best", fontsize=7, ncol=2)
+    ax.grid(alpha=0.3, which="both")
+    save(fig, os.path.join(d, "runtime_vs_error.png"))
+
+
 def main(argv):
     kinds = {"tweezers": tweezers, "sections": sections, "deflation": deflation,
-             "network": network, "md": md, "md-check": md_check}
+             "network": network, "md": md, "md-check": md_check,
+             "runtime-vs-error": runtime_vs_error}
     if len(argv) != 3 or argv[1] not in kinds:
         print(__doc__, file=sys.stderr)
         return 2

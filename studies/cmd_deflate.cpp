@@ -47,8 +47,8 @@ Action add_deflate_command(CLI::App& app) {
                       ->check(CLI::PositiveNumber);
   opt["steps"] = cmd->add_option("--steps", o->steps, "deflation steps (Eq. 16) [10]")
                      ->check(CLI::Range(1, 10000));
-  opt["solver"] = cmd->add_option("--solver", o->solver, "newton, lbfgs or fire [newton]")
-                      ->check(CLI::IsMember({"newton", "lbfgs", "fire"}));
+  opt["solver"] = cmd->add_option("--solver", o->solver, "newton, lbfgs, fire or cgmd [newton]")
+                      ->check(CLI::IsMember(solver_names()));
   opt["residual"] =
       cmd->add_option("--residual", o->residual, "RMS force residual per step (pN) [1e-4]")
           ->check(positive("--residual"));

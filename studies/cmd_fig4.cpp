@@ -76,8 +76,8 @@ Action add_fig4_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--residual", o->residual, "RMS force residual to converge to (pN) [1e-6]")
       ->check(positive("--residual"));
-  cmd->add_option("--solver", o->solver, "newton, lbfgs or fire [newton]")
-      ->check(CLI::IsMember({"newton", "lbfgs", "fire"}));
+  cmd->add_option("--solver", o->solver, "newton, lbfgs, fire or cgmd [newton]")
+      ->check(CLI::IsMember(solver_names()));
   cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
   o->flags.add_to(*cmd);
   return [o] {

@@ -30,8 +30,9 @@ Action add_relax_command(CLI::App& app) {
   cmd->add_option("mesh", o->mesh, "network file (.off or .ply)")->required();
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--solver", o->solver,
-                  "newton (CHOLMOD), lbfgs (NLopt) or fire (damped MD) [newton]")
-      ->check(CLI::IsMember({"newton", "lbfgs", "fire"}));
+                  "newton (CHOLMOD), lbfgs (NLopt), fire (damped MD) or cgmd (the paper's damped "
+                  "CGMD, T0 = 0) [newton]")
+      ->check(CLI::IsMember(solver_names()));
   add_network_input_options(*cmd, o->reference_mesh, o->tweezers_force);
   auto& tol = o->settings.tolerances;
   cmd->add_option("--residual", tol.residual_rms_pN,

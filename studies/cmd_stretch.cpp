@@ -54,8 +54,8 @@ Action add_stretch_command(CLI::App& app) {
                       "forces (pN) at which to write DIR/stretch_<F>pN.vtp and cross sections, "
                       "comma-separated [none]")
           ->delimiter(',');
-  opt["solver"] = cmd->add_option("--solver", o->solver, "newton, lbfgs or fire [newton]")
-                      ->check(CLI::IsMember({"newton", "lbfgs", "fire"}));
+  opt["solver"] = cmd->add_option("--solver", o->solver, "newton, lbfgs, fire or cgmd [newton]")
+                      ->check(CLI::IsMember(solver_names()));
   opt["residual"] =
       cmd->add_option("--residual", o->residual, "RMS force residual per step (pN) [1e-4]")
           ->check(positive("--residual"));

@@ -15,16 +15,34 @@ SolverKind solver_from_string(const std::string& name) {
   if (name == "newton") return SolverKind::newton;
   if (name == "lbfgs") return SolverKind::lbfgs;
   if (name == "fire") return SolverKind::fire;
-  throw Error("--solver: unknown solver '" + name + "' (newton, lbfgs or fire)");
+  if (name == "cgmd") return SolverKind::cgmd;
+  throw Error("--solver: unknown solver '" + name + "' (newton, lbfgs, fire or cgmd)");
+}
+
+const char* to_string(SolverKind kind) {
+  switch (kind) {
+    case SolverKind::newton:
+      return "newton";
+    case SolverKind::lbfgs:
+      return "lbfgs";
+    case SolverKind::fire:
+      return "fire";
+    case SolverKind::cgmd:
+      return "cgmd";
+  }
+  return "?";
+}
+
+const std::vector<std::string>& solver_names() {
+  static const std::vector<std::string> names = {"newton", "lbfgs", "fire", "cgmd"};
+  return names;
 }
 
 minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const RelaxSettings& s,
                          minimizers::Newton* newton) {
   const minimizers::EnergyProblem problem(energy);
   Eigen::VectorXd v = minimizers::flat(x);
-  const char* name = s.solver == SolverKind::newton  ? "newton"
-                     : s.solver == SolverKind::lbfgs ? "lbfgs"
-                                                     : "fire";
+  const char* name = to_string(s.solver);
   minimizers::ProgressCallback progress;
   if (s.log)
     progress = [&s, name](const minimizers::Progress& p) {
@@ -49,6 +67,12 @@ minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const Rela
     o.progress = progress;
     o.progress_every = 1000;
     r = minimizers::fire(problem, v, o);
+  } else if (s.solver == SolverKind::cgmd) {
+    minimizers::DampedCgmdOptions o;
+    o.tolerances = s.tolerances;
+    o.progress = progress;
+    o.progress_every = 1000;
+    r = minimizers::damped_cgmd(problem, v, o);
   } else {
     minimizers::LbfgsOptions o;
     o.tolerances = s.tolerances;

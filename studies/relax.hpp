@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "core/energy.hpp"
 #include "mesh/surface.hpp"
@@ -12,9 +13,12 @@
 
 namespace erythro::studies {
 
-// Newton (CHOLMOD), L-BFGS (NLopt), or FIRE (damped MD with the CGMD mass and time step).
-enum class SolverKind { newton, lbfgs, fire };
-SolverKind solver_from_string(const std::string& name);  // "newton", "lbfgs" or "fire"
+// Newton (CHOLMOD), L-BFGS (NLopt), FIRE (damped MD with the CGMD mass and time step), or the
+// damped CGMD run (the paper's zero-temperature path, minimizers::damped_cgmd).
+enum class SolverKind { newton, lbfgs, fire, cgmd };
+SolverKind solver_from_string(const std::string& name);  // one of solver_names()
+const char* to_string(SolverKind kind);
+const std::vector<std::string>& solver_names();  // "newton", "lbfgs", "fire", "cgmd"
 
 struct RelaxSettings {
   SolverKind solver = SolverKind::newton;

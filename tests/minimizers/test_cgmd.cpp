@@ -217,21 +217,24 @@ TEST(Cgmd, ThermostatHoldsTheTemperatureAndEquipartition) {
 TEST(Cgmd, DampedRunAndFireReachTheNewtonMinimum) {
   const Relaxed r = relaxed(3);
   const Eigen::VectorXd start = flat(test_support::perturbed(r.n.s.x, 0.05 * r.n.p.L0_nm, 3));
-  // Zero temperature: Berendsen rescaling by sqrt(1 - 1/300) per step damps the motion.
+  // Zero temperature: Berendsen rescaling by sqrt(1 - 1/300) per step damps the motion
+  // (damped_cgmd, the minimizer behind --solver cgmd).
+  Eigen::VectorXd xd = start;
+  DampedCgmdOptions d;
+  d.tolerances.residual_rms_pN = 1e-6;
+  d.tolerances.max_iterations = 400000;
+  const Report damped = damped_cgmd(*r.problem, xd, d);
+  EXPECT_EQ(damped.stop, StopReason::residual) << damped.message;
+  const int steps = damped.iterations;
+  std::printf("damped (T0 = 0) run: %d steps to 1e-6 pN RMS, energy %+.3g pN nm from Newton's\n",
+              steps, damped.energy - r.energy_min);
+  EXPECT_NEAR(damped.energy, r.energy_min, 1e-9 * std::abs(r.energy_min));
+  // It is the CGMD integrator at T0 = 0 from rest: the same trajectory step for step.
   CgmdSettings s;
   s.temperature_K = 0;
   Cgmd md(*r.problem, start, s);
-  Residual res;
-  int steps = 0;
-  do {
-    for (int i = 0; i < 500; ++i) ASSERT_TRUE(md.step()) << md.failure();
-    steps += 500;
-    md.potential_energy(&res);
-  } while (res.rms > 1e-6 && steps < 400000);
-  EXPECT_LE(res.rms, 1e-6) << steps << " steps";
-  std::printf("damped (T0 = 0) run: %d steps to 1e-6 pN RMS, energy %+.3g pN nm from Newton's\n",
-              steps, md.potential_energy() - r.energy_min);
-  EXPECT_NEAR(md.potential_energy(), r.energy_min, 1e-9 * std::abs(r.energy_min));
+  for (int i = 0; i < steps; ++i) ASSERT_TRUE(md.step()) << md.failure();
+  EXPECT_EQ(md.positions(), xd);
 
   Eigen::VectorXd x = start;
   FireOptions o;

@@ -168,3 +168,46 @@ TEST(Minimizers, EveryRunSaysHowItEnded) {
   EXPECT_EQ(r.stop, StopReason::max_iterations);
   EXPECT_LE(r.evaluations, 22);
 }
+
+namespace {
+// f(x) = -sum x on the domain x < 1 (each coordinate): the minimum is on the boundary, which
+// every descent direction runs into. A start 1e-15 from it leaves Newton steps of rounding size.
+class Wall : public minimizers::Problem {
+ public:
+  int dimension() const override { return 6; }
+  double value(const Eigen::VectorXd& x, Eigen::VectorXd* g) const override {
+    if ((x.array() >= 1).any()) return std::numeric_limits<double>::infinity();
+    if (g) *g = -Eigen::VectorXd::Ones(6);
+    return -x.sum();
+  }
+  bool hessian(const Eigen::VectorXd&, core::Hessian& H, core::HessianKind) const override {
+    H.sparse.resize(6, 6);
+    H.sparse.setIdentity();
+    H.sparse *= 1e-20;  // flat: the Newton step is as long as the domain lets it be
+    H.U.resize(6, 0);
+    H.C.resize(0, 0);
+    return true;
+  }
+  double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& d) const override {
+    double t = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 6; ++i)
+      if (d[i] > 0) t = std::min(t, (1 - x[i]) / d[i]);
+    return t;
+  }
+};
+}  // namespace
+
+// Steps blocked by the domain's boundary move the vertices by rounding only: Newton says so
+// after a few, instead of spinning until the iteration or time limit.
+TEST(Minimizers, NewtonStopsWhenTheDomainBlocksEveryStep) {
+  const Wall problem;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(6, 1 - 1e-15);
+  minimizers::Newton newton;
+  newton.options().tolerances.max_iterations = 1000;
+  const minimizers::Report r = newton.minimize(problem, x);
+  EXPECT_EQ(r.stop, StopReason::line_search) << r.message;
+  EXPECT_LE(r.iterations, 10);
+  EXPECT_NE(r.message.find("no progress"), std::string::npos) << r.message;
+  EXPECT_TRUE(x.allFinite());
+  EXPECT_TRUE((x.array() < 1).all());
+}
