@@ -17,6 +17,7 @@
 
 #include "mesh/atomic_file.hpp"
 #include "mesh/network_stats.hpp"
+#include "mesh/self_intersection.hpp"
 
 namespace erythro::mesh {
 namespace {
@@ -500,7 +501,12 @@ Surface read_surface(const std::string& path) {
     f = read_ply(path);
   else
     throw Error(path + ": unknown mesh format " + quote(ext) + " (expected .off or .ply)");
-  return make_surface(std::move(f.x), std::move(f.triangles), path);
+  // The file's face order, for the messages of the self-intersection check (make_surface sorts
+  // the triangles).
+  const std::vector<Triangle> file_order = f.triangles;
+  Surface s = make_surface(std::move(f.x), std::move(f.triangles), path);
+  check_self_intersections(s.x, file_order, path);
+  return s;
 }
 
 // ---------------------------------------------------------------------------------------------

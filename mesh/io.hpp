@@ -18,7 +18,8 @@ struct FaceList {
 // Readers parse and check syntax (counts, numbers, finite coordinates, triangles only).
 FaceList read_off(const std::string& path);
 FaceList read_ply(const std::string& path);  // ascii, binary_little_endian, binary_big_endian
-// Chooses the reader by extension (.off, .ply), then validates with make_surface.
+// Chooses the reader by extension (.off, .ply), then validates with make_surface and
+// check_self_intersections (mesh/self_intersection.hpp).
 Surface read_surface(const std::string& path);
 
 void write_off(const std::string& path, const Surface& surface);

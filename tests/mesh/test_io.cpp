@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "mesh/atomic_file.hpp"
+#include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "meshes.hpp"
 
@@ -503,6 +504,42 @@ TEST_F(MeshIo, BinaryPlyQuadFace) {
   const std::string p = write("q.ply", s);
   EXPECT_EQ(error_of([&] { read_ply(p); }),
             p + ": face 0 has 4 vertices; only triangles are supported");
+}
+
+TEST_F(MeshIo, SelfIntersectingMesh) {
+  // A level-2 icosphere with vertex 0 pushed through the centre to the far side: valid in every
+  // other respect. Its faces are written in reverse order, so that the file's face numbers differ
+  // from the sorted ones: the message must name the file's.
+  const Surface ico = icosphere(2, 1.0);
+  std::ostringstream off;
+  off << "OFF\n" << ico.x.cols() << " " << ico.topology.num_triangles() << " 0\n";
+  for (Eigen::Index v = 0; v < ico.x.cols(); ++v) {
+    const Eigen::Vector3d p = v == 0 ? Eigen::Vector3d(-1.5 * ico.x.col(0)) : ico.x.col(v);
+    off << p.x() << " " << p.y() << " " << p.z() << "\n";
+  }
+  std::vector<Triangle> faces(ico.topology.triangles().rbegin(), ico.topology.triangles().rend());
+  for (const Triangle& t : faces) off << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
+  const std::string p = write("pierced.off", off.str());
+  const std::string e = error_of([&] { read_surface(p); });
+  const std::regex named(
+      ": triangles ([0-9]+) \\(([0-9]+) ([0-9]+) ([0-9]+)\\) and ([0-9]+) "
+      "\\(([0-9]+) ([0-9]+) ([0-9]+)\\) intersect");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(e, m, named)) << e;
+  EXPECT_THAT(e,
+              AllOf(StartsWith(p + ": triangles "), HasSubstr("the surface is self-intersecting")));
+  for (int k : {1, 5}) {
+    const Triangle& f = faces.at(std::stoi(m[k]));
+    EXPECT_EQ((Triangle{std::stoi(m[k + 1]), std::stoi(m[k + 2]), std::stoi(m[k + 3])}), f) << e;
+  }
+  // The same file without the push reads fine.
+  std::string text = off.str();
+  const Eigen::Vector3d q = ico.x.col(0);
+  std::ostringstream good_line, bad_line;
+  bad_line << -1.5 * q.x() << " " << -1.5 * q.y() << " " << -1.5 * q.z() << "\n";
+  good_line << q.x() << " " << q.y() << " " << q.z() << "\n";
+  text.replace(text.find(bad_line.str()), bad_line.str().size(), good_line.str());
+  EXPECT_NO_THROW(read_surface(write("ico.off", text)));
 }
 
 }  // namespace

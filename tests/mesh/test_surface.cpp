@@ -9,6 +9,7 @@
 #include <random>
 
 #include "mesh/generators.hpp"
+#include "mesh/self_intersection.hpp"
 #include "mesh/surface.hpp"
 #include "meshes.hpp"
 
@@ -199,6 +200,38 @@ TEST(SurfaceErrors, NanCoordinate) {
   FaceList m = octahedron();
   m.x(1, 4) = std::nan("");
   EXPECT_THAT(surface_error(m), HasSubstr("t.off: vertex 4 has a non-finite coordinate"));
+}
+
+// A level-2 icosphere (162 vertices) with vertex 0 pushed through the centre to 1.5 radii on
+// the far side: still closed, manifold, consistently and outward oriented and genus 0, but the
+// long triangles of vertex 0's fan pierce the far side.
+Surface pierced_icosphere() {
+  Surface s = icosphere(2, 1.0);
+  s.x.col(0) *= -1.5;
+  return make_surface(s.x, s.topology.triangles(), "t.off");  // valid: the checks above pass
+}
+
+TEST(SurfaceErrors, SelfIntersection) {
+  const Surface s = pierced_icosphere();
+  const std::string e =
+      error_of([&] { check_self_intersections(s.x, s.topology.triangles(), "t.off"); });
+  EXPECT_THAT(e, ::testing::MatchesRegex("t\\.off: triangles [0-9]+ \\([0-9 ]+\\) and [0-9]+ "
+                                         "\\([0-9 ]+\\) intersect \\(and [0-9]+ more pairs\\): "
+                                         "the surface is self-intersecting.*"));
+  // The first pair named has a triangle of vertex 0's fan (triangles are sorted, vertex 0
+  // leading, so those come first).
+  EXPECT_THAT(e, HasSubstr("triangles 0 (0 "));
+}
+
+TEST(Geometry, SelfIntersectionCheckAcceptsCellShapes) {
+  // No false alarm on the shapes erythro uses: spheres and the biconcave disc, whose dimples
+  // come within 0.8 um of each other, and the hand-made meshes.
+  const Surface ico = icosphere(4, 3270.0);
+  EXPECT_NO_THROW(check_self_intersections(ico.x, ico.topology.triangles(), "ico"));
+  const Surface disc = map_equal_area(ico, Eq14Surface::biconcave());
+  EXPECT_NO_THROW(check_self_intersections(disc.x, disc.topology.triangles(), "disc"));
+  for (const FaceList& m : {tetrahedron(), octahedron(), cube()})
+    EXPECT_NO_THROW(check_self_intersections(m.x, m.triangles, "small"));
 }
 
 TEST(SurfaceErrors, TooFewPositions) {
