@@ -147,8 +147,9 @@ core::Parameters ParameterFlags::resolve(const Scene& scene) const {
   };
   const std::string preset = text("--preset", preset_).value_or(default_preset_);
   if (preset != "tweezers" && preset != "deflation")
-    throw Error(scene.path() + ": parameters.preset must be \"tweezers\" or \"deflation\", not \"" +
-                preset + "\"");
+    throw Error(scene.where("parameters.preset") +
+                ": parameters.preset must be \"tweezers\" or \"deflation\", not \"" + preset +
+                "\"");
   core::Parameters p =
       preset == "deflation" ? core::Parameters::deflation() : core::Parameters::tweezers();
   // p scales with L0 in the paper's sets (p = 0.1 L0 or 0.075 L0): a new L0 alone keeps p/L0.
@@ -183,7 +184,7 @@ core::Parameters ParameterFlags::resolve(const Scene& scene) const {
   if (auto l = text("--link-law", link_law_)) {
     const std::optional<core::LinkLaw> law = core::link_law_from_string(*l);
     if (!law)
-      throw Error(scene.path() +
+      throw Error(scene.where("parameters.link_law") +
                   ": parameters.link_law must be wlc, fene, wlc_hardening or "
                   "tabulated, not \"" +
                   *l + "\"");
@@ -201,14 +202,14 @@ core::Parameters ParameterFlags::resolve(const Scene& scene) const {
   if (options_.count("--bending"))
     if (auto b = text("--bending", bending_)) {
       if (*b != "eq4" && *b != "eq15")
-        throw Error(scene.path() + ": parameters.bending must be \"eq4\" or \"eq15\", not \"" + *b +
-                    "\"");
+        throw Error(scene.where("parameters.bending") +
+                    ": parameters.bending must be \"eq4\" or \"eq15\", not \"" + *b + "\"");
       p.bending = *b == "eq15" ? core::BendingModel::eq15 : core::BendingModel::eq4;
     }
   if (options_.count("--reference"))
     if (auto r = text("--reference", reference_)) {
       if (*r != "global" && *r != "per_link")
-        throw Error(scene.path() +
+        throw Error(scene.where("parameters.reference") +
                     ": parameters.reference must be \"global\" or \"per_link\", not \"" + *r +
                     "\"");
       p.reference = *r == "per_link" ? core::Reference::per_link : core::Reference::global;
@@ -217,7 +218,21 @@ core::Parameters ParameterFlags::resolve(const Scene& scene) const {
     p.validate();
   } catch (const Error& e) {
     if (scene.empty()) throw;
-    throw Error(std::string(e.what()) + " (flags and " + scene.path() + ")");
+    // An out-of-range value from the scene is named at its line. validate() names the parameter
+    // as "parameter NAME = ...", NAME the scene key's (parameters.NAME) but for the two keys
+    // that set fields of other names.
+    const std::string what = e.what();
+    for (const auto& [flag, option] : options_) {
+      if (flag.rfind("--", 0) != 0 || option->count() > 0) continue;  // a flag set it
+      const std::string key = scene_key(flag);
+      std::string name = key.substr(std::string("parameters.").size());
+      if (name == "hardening_onset") name = "hardening_onset_ratio";
+      if (name == "scale_inplane") name = "scale_wlc";
+      const std::string at = scene.where(key);
+      if (at != scene.path() && what.rfind("parameter " + name + " = ", 0) == 0)
+        throw Error(at + ": " + what);
+    }
+    throw Error(what + " (flags and " + scene.path() + ")");
   }
   return p;
 }

@@ -70,7 +70,8 @@ Action add_deflate_command(CLI::App& app) {
     if (given("vertices")) spec.vertices = o->vertices;
     if (given("seed")) spec.seed = o->seed;
     if (spec.shape != "sphere")
-      throw Error(scene.path() + ": network.shape: deflation starts from the sphere");
+      throw Error(scene.where("network.shape", "deflate") +
+                  ": network.shape: deflation starts from the sphere");
     DeflationSettings ds;
     std::vector<double> k_values =
         scene.numbers("deflate.k_bend_kBT").value_or(std::vector<double>{69, 200, 1000, 4000});
@@ -90,7 +91,8 @@ Action add_deflate_command(CLI::App& app) {
     double residual = scene.number("deflate.residual_pN").value_or(1e-4);
     ds.final_residual_pN = scene.number("deflate.final_residual_pN").value_or(1e-7);
     if (!(ds.final_residual_pN > 0))
-      throw Error(scene.path() + ": deflate.final_residual_pN must be positive");
+      throw Error(scene.where("deflate.final_residual_pN", "deflate") +
+                  ": deflate.final_residual_pN must be positive");
     bool plot = scene.boolean("deflate.plot").value_or(true);
     ds.seed = spec.seed;
     if (given("k_bend")) k_values = o->k_bend_values;
@@ -101,15 +103,24 @@ Action add_deflate_command(CLI::App& app) {
     if (o->no_plot) plot = false;
     core::Parameters params = o->flags.resolve(scene);
     scene.check_known();
-    const std::string where = scene.empty() ? std::string("deflate") : scene.path();
     if (!(ds.final_volume_fraction > 0 && ds.final_volume_fraction <= 1))
-      throw Error(where + ": deflate.final_volume_fraction must be in (0, 1]");
-    if (ds.steps < 1) throw Error(where + ": deflate.steps must be at least 1");
-    if (ds.eigenvalues < 1) throw Error(where + ": deflate.eigenvalues must be at least 1");
-    if (!(area_um2 > 0)) throw Error(where + ": deflate.area_um2 must be positive");
-    if (!(inplane_scale >= 0)) throw Error(where + ": deflate.inplane_scale must be >= 0");
+      throw Error(scene.where("deflate.final_volume_fraction", "deflate") +
+                  ": deflate.final_volume_fraction must be in (0, 1]");
+    if (ds.steps < 1)
+      throw Error(scene.where("deflate.steps", "deflate") + ": deflate.steps must be at least 1");
+    if (ds.eigenvalues < 1)
+      throw Error(scene.where("deflate.eigenvalues", "deflate") +
+                  ": deflate.eigenvalues must be at least 1");
+    if (!(area_um2 > 0))
+      throw Error(scene.where("deflate.area_um2", "deflate") +
+                  ": deflate.area_um2 must be positive");
+    if (!(inplane_scale >= 0))
+      throw Error(scene.where("deflate.inplane_scale", "deflate") +
+                  ": deflate.inplane_scale must be >= 0");
     for (double k : k_values)
-      if (!(k > 0)) throw Error(where + ": deflate.k_bend_kBT values must be positive");
+      if (!(k > 0))
+        throw Error(scene.where("deflate.k_bend_kBT", "deflate") +
+                    ": deflate.k_bend_kBT values must be positive");
     ds.relax.solver = solver_from_string(solver);
     ds.relax.tolerances.residual_rms_pN = residual;
     ds.progress = !o->quiet;

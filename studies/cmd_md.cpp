@@ -131,17 +131,21 @@ Action add_md_command(CLI::App& app) {
     if (given("relax")) relax_mode = o->relax;
     if (given("residual")) residual = o->residual;
     if (o->no_plot) plot = false;
-    const std::string where = scene.empty() ? std::string("md") : scene.path();
-    if (run.steps < 0) throw Error(where + ": md.steps must be at least 0");
-    if (run.sample_every < 1) throw Error(where + ": md.sample_every must be at least 1");
-    if (run.checkpoint_every < 1) throw Error(where + ": md.checkpoint_every must be at least 1");
+    if (run.steps < 0) throw Error(scene.where("md.steps", "md") + ": md.steps must be at least 0");
+    if (run.sample_every < 1)
+      throw Error(scene.where("md.sample_every", "md") + ": md.sample_every must be at least 1");
+    if (run.checkpoint_every < 1)
+      throw Error(scene.where("md.checkpoint_every", "md") +
+                  ": md.checkpoint_every must be at least 1");
     if (!(force >= 0 && std::isfinite(force)))
-      throw Error(where + ": md.tweezers_force_pN must be at least 0");
+      throw Error(scene.where("md.tweezers_force_pN", "md") +
+                  ": md.tweezers_force_pN must be at least 0");
     if (!(c.omega_dt > 0 && c.omega_dt <= 0.3))
-      throw Error(where + ": md.omega_dt must be in (0, 0.3]");
+      throw Error(scene.where("md.omega_dt", "md") + ": md.omega_dt must be in (0, 0.3]");
     if (relax_mode != "none" && relax_mode != "unloaded" && relax_mode != "loaded")
-      throw Error(where + ": md.relax must be \"none\", \"unloaded\" or \"loaded\", not \"" +
-                  relax_mode + "\"");
+      throw Error(scene.where("md.relax", "md") +
+                  ": md.relax must be \"none\", \"unloaded\" or \"loaded\", not \"" + relax_mode +
+                  "\"");
     core::Parameters params = o->flags.resolve(scene);
     const bool reference_chosen =
         o->flags.given("--reference") || scene.string("parameters.reference").has_value();
@@ -308,10 +312,13 @@ Action add_md_check_command(CLI::App& app) {
     const std::string where = scene.empty() ? std::string("md-check") : scene.path();
     for (double F : s.forces_pN)
       if (!(F >= 0 && std::isfinite(F)))
-        throw Error(where + ": md_check.forces_pN must be at least 0");
-    if (s.forces_pN.empty()) throw Error(where + ": md_check.forces_pN is empty");
+        throw Error(scene.where("md_check.forces_pN", "md-check") +
+                    ": md_check.forces_pN must be at least 0");
+    if (s.forces_pN.empty())
+      throw Error(scene.where("md_check.forces_pN", "md-check") + ": md_check.forces_pN is empty");
     if (!(s.accuracy > 0 && s.accuracy < 1))
-      throw Error(where + ": md_check.accuracy must be in (0, 1)");
+      throw Error(scene.where("md_check.accuracy", "md-check") +
+                  ": md_check.accuracy must be in (0, 1)");
     if (!(s.newton_residual_pN > 0 && s.damped_residual_pN > 0))
       throw Error(where + ": md_check residuals must be positive");
     if (s.thermal_steps < 1 || s.damped_max_steps < 1 || s.sample_every < 1 ||
@@ -320,7 +327,8 @@ Action add_md_check_command(CLI::App& app) {
                   ": md_check step counts must be positive, with equilibration_steps "
                   "below thermal_steps");
     if (!(c.omega_dt > 0 && c.omega_dt <= 0.3))
-      throw Error(where + ": md_check.omega_dt must be in (0, 0.3]");
+      throw Error(scene.where("md_check.omega_dt", "md-check") +
+                  ": md_check.omega_dt must be in (0, 0.3]");
     if (!(c.mass_Da > 0) || !(c.temperature_K >= 0) || !(c.dt_ns >= 0) ||
         !(c.thermostat_steps == 0 || c.thermostat_steps >= 1))
       throw Error(where +

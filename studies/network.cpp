@@ -59,7 +59,8 @@ NetworkSpec NetworkSpec::from_scene(const Scene& scene, NetworkSpec d) {
   if (auto v = scene.file("network.mesh")) d.mesh = *v;
   if (auto v = scene.file("network.generate")) d.generate_scene = *v;
   if (!d.mesh.empty() && !d.generate_scene.empty())
-    throw Error(scene.path() + ": network.mesh and network.generate exclude each other");
+    throw Error(scene.where("network.mesh") +
+                ": network.mesh and network.generate exclude each other");
   if (auto v = scene.file("network.reference_mesh")) d.reference_mesh = *v;
   if (auto v = scene.integer("network.level")) d.level = static_cast<int>(*v);
   if (auto v = scene.integer("network.vertices")) d.vertices = static_cast<int>(*v);
@@ -67,10 +68,11 @@ NetworkSpec NetworkSpec::from_scene(const Scene& scene, NetworkSpec d) {
   if (auto v = scene.string("network.shape")) d.shape = *v;
   if (auto v = scene.boolean("network.coarse_grain")) d.coarse_grain = *v;
   if (d.shape != "sphere" && d.shape != "biconcave")
-    throw Error(scene.path() + ": network.shape must be \"sphere\" or \"biconcave\", not \"" +
-                d.shape + "\"");
+    throw Error(scene.where("network.shape") +
+                ": network.shape must be \"sphere\" or \"biconcave\", not \"" + d.shape + "\"");
   if (d.level < 1 || d.level > 8)
-    throw Error(scene.path() + ": network.level must be 1 to 8, not " + std::to_string(d.level));
+    throw Error(scene.where("network.level") + ": network.level must be 1 to 8, not " +
+                std::to_string(d.level));
   return d;
 }
 

@@ -2,6 +2,8 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <functional>
 
@@ -34,7 +36,7 @@ Scene Scene::read(const std::string& path) {
 
 namespace {
 
-std::string where(const std::string& path, const toml::node& n) {
+std::string location(const std::string& path, const toml::node& n) {
   return path + ":" + std::to_string(n.source().begin.line);
 }
 
@@ -43,35 +45,69 @@ const toml::node* find(const toml::table* t, const std::string& key) {
   return t->at_path(key).node();
 }
 
+// Levenshtein distance (insertions, deletions, substitutions), case-insensitive.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
+      row[j] = std::min({row[j - 1] + 1, up + 1, diagonal + (same ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The key of `candidates` closest to a mistyped `key`, if close enough to be the one meant: a
+// few typos (a quarter of the length, at least 2), or the same key without its unit suffix
+// ("force_max" for "force_max_pN").
+std::string closest_key(const std::string& key, const std::set<std::string>& candidates) {
+  std::string best;
+  size_t best_d = std::max<size_t>(2, key.size() / 4) + 1;
+  for (const std::string& c : candidates) {
+    const bool prefix =
+        c.size() > key.size() && c.compare(0, key.size(), key) == 0 && c[key.size()] == '_';
+    const size_t d = prefix ? 1 : edit_distance(key, c);
+    if (d < best_d) best = c, best_d = d;
+  }
+  return best;
+}
+
 }  // namespace
 
 // The node at `key` as `n`, or return "absent"; a key looked up is known.
 #define ERYTHRO_SCENE_LOOKUP(key, var)                                \
+  asked_.insert(key);                                                 \
   const toml::node* var = impl_ ? find(&impl_->table, key) : nullptr; \
   if (!var) return std::nullopt;                                      \
   known_.insert(key)
 
 std::optional<double> Scene::number(const std::string& key) const {
   ERYTHRO_SCENE_LOOKUP(key, n);
-  if (!n->is_number()) throw Error(where(path_, *n) + ": '" + key + "' must be a number");
+  if (!n->is_number()) throw Error(location(path_, *n) + ": '" + key + "' must be a number");
   return n->value<double>();
 }
 
 std::optional<int64_t> Scene::integer(const std::string& key) const {
   ERYTHRO_SCENE_LOOKUP(key, n);
-  if (!n->is_integer()) throw Error(where(path_, *n) + ": '" + key + "' must be an integer");
+  if (!n->is_integer()) throw Error(location(path_, *n) + ": '" + key + "' must be an integer");
   return n->value<int64_t>();
 }
 
 std::optional<bool> Scene::boolean(const std::string& key) const {
   ERYTHRO_SCENE_LOOKUP(key, n);
-  if (!n->is_boolean()) throw Error(where(path_, *n) + ": '" + key + "' must be true or false");
+  if (!n->is_boolean()) throw Error(location(path_, *n) + ": '" + key + "' must be true or false");
   return n->value<bool>();
 }
 
 std::optional<std::string> Scene::string(const std::string& key) const {
   ERYTHRO_SCENE_LOOKUP(key, n);
-  if (!n->is_string()) throw Error(where(path_, *n) + ": '" + key + "' must be a string");
+  if (!n->is_string()) throw Error(location(path_, *n) + ": '" + key + "' must be a string");
   return n->value<std::string>();
 }
 
@@ -82,22 +118,22 @@ std::optional<std::vector<double>> Scene::numbers(const std::string& key) const 
   if (a)
     for (const toml::node& e : *a) {
       if (!e.is_number())
-        throw Error(where(path_, e) + ": '" + key + "' must be an array of numbers");
+        throw Error(location(path_, e) + ": '" + key + "' must be an array of numbers");
       v.push_back(*e.value<double>());
     }
   else
-    throw Error(where(path_, *n) + ": '" + key + "' must be an array of numbers");
+    throw Error(location(path_, *n) + ": '" + key + "' must be an array of numbers");
   return v;
 }
 
 std::optional<std::vector<std::string>> Scene::strings(const std::string& key) const {
   ERYTHRO_SCENE_LOOKUP(key, n);
   const toml::array* a = n->as_array();
-  if (!a) throw Error(where(path_, *n) + ": '" + key + "' must be an array of strings");
+  if (!a) throw Error(location(path_, *n) + ": '" + key + "' must be an array of strings");
   std::vector<std::string> v;
   for (const toml::node& e : *a) {
     if (!e.is_string())
-      throw Error(where(path_, e) + ": '" + key + "' must be an array of strings");
+      throw Error(location(path_, e) + ": '" + key + "' must be an array of strings");
     v.push_back(*e.value<std::string>());
   }
   return v;
@@ -118,7 +154,7 @@ void Scene::expect_study(const std::string& name) const {
   const std::optional<std::string> study = string("study");
   if (!study) throw Error(path_ + ": the scene names no study (add study = \"" + name + "\")");
   if (*study != name)
-    throw Error(where(path_, *find(&impl_->table, "study")) + ": this scene is for study '" +
+    throw Error(location(path_, *find(&impl_->table, "study")) + ": this scene is for study '" +
                 *study + "', not '" + name + "'");
 }
 
@@ -134,12 +170,21 @@ void Scene::check_known() const {
             walk(*sub, key);
             continue;
           }
-          if (!known_.count(key))
-            throw Error(where(path_, node) + ": unknown key '" + key +
-                        "' (docs/studies.md lists the keys of each study)");
+          if (known_.count(key)) continue;
+          const std::string close = closest_key(key, asked_);
+          throw Error(location(path_, node) + ": unknown key '" + key + "'" +
+                      (close.empty()
+                           ? std::string(" (docs/studies.md lists the keys of each study)")
+                           : "; did you mean '" + close + "'?"));
         }
       };
   walk(impl_->table, "");
+}
+
+std::string Scene::where(const std::string& key, const std::string& fallback) const {
+  if (empty()) return fallback;
+  const toml::node* n = find(&impl_->table, key);
+  return n ? location(path_, *n) : path_;
 }
 
 }  // namespace erythro::studies

@@ -42,14 +42,19 @@ class Scene {
   // Requires `study = "<name>"` (a scene for another study is an error).
   void expect_study(const std::string& name) const;
   // Throws erythro::Error for the first key no lookup has asked for: "path:line: unknown key
-  // 'table.key'". Call after every lookup of the command.
+  // 'table.key'", with "did you mean 'table.other'?" when a key the command asked for (present
+  // or not) is a close spelling. Call after every lookup of the command.
   void check_known() const;
+  // "path:line" of the value at `key`, for messages about a value of the right type but out of
+  // range; the path alone if the scene has no such key, `fallback` if there is no scene.
+  std::string where(const std::string& key, const std::string& fallback = "") const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::string path_;
-  mutable std::set<std::string> known_;
+  mutable std::set<std::string> known_;  // looked up and present
+  mutable std::set<std::string> asked_;  // looked up, present or not: the command's keys
 };
 
 }  // namespace erythro::studies
