@@ -4,6 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
+
+#include "mesh/error.hpp"
 
 namespace erythro::minimizers {
 
@@ -26,6 +29,7 @@ struct Newton::Factor {
   bool valid = false;
   core::HessianKind kind = core::HessianKind::exact;
   double shift = 0;
+  Eigen::VectorXd at;  // the iterate whose Hessian this is (Newton::preconditioner)
 
   bool analysed(const Eigen::SparseMatrix<double>& S) const {
     return S.rows() == rows && S.nonZeros() == nnz &&
@@ -98,6 +102,23 @@ Pcg pcg(const core::Hessian& H, double shift, const Eigen::VectorXd& g, const Pr
 Newton::Newton(NewtonOptions options) : options_(std::move(options)), factor_(new Factor) {}
 Newton::~Newton() = default;
 
+Newton::Preconditioner Newton::preconditioner() const {
+  if (!factor_->valid) return {};
+  return {factor_->at, factor_->shift, factor_->kind};
+}
+
+void Newton::restore(const Problem& problem, const Preconditioner& p) {
+  factor_->valid = false;
+  if (p.at.size() == 0) return;
+  if (p.at.size() != problem.dimension())
+    throw Error("Newton::restore: a preconditioner of " + std::to_string(p.at.size()) +
+                " coordinates for a problem of " + std::to_string(problem.dimension()));
+  core::Hessian H;
+  if (!problem.hessian(p.at, H, p.kind) || !factor_->factorize(H, p.shift, p.kind))
+    throw Error("Newton::restore: the saved preconditioner cannot be factorized again");
+  factor_->at = p.at;
+}
+
 Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
   const auto t_start = Clock::now();
   const NewtonOptions& o = options_;
@@ -143,6 +164,7 @@ Report Newton::minimize(const Problem& problem, Eigen::VectorXd& x) {
   auto factor_once = [&](const core::Hessian& M, double rel, core::HessianKind k) {
     const auto t0 = Clock::now();
     const bool ok = F.factorize(M, rel * mean_diag(M), k);
+    if (ok) F.at = x;  // M is the Hessian at x
     ++r.factorizations;
     r.time.factorization += since(t0);
     return ok;

@@ -56,6 +56,21 @@ class Newton {
   Report minimize(const Problem& problem, Eigen::VectorXd& x);
   NewtonOptions& options() { return options_; }
 
+  // The preconditioner a call leaves to the next: the iterate whose Hessian (of `kind`, plus
+  // `shift` times I) was factorized last; `at` is empty if there is none. Saved with a
+  // checkpoint and restored, it makes the next minimize() take the same iterates, bit for bit,
+  // as the solver it was taken from: a resumed load ramp is then the uninterrupted one.
+  struct Preconditioner {
+    Eigen::VectorXd at;
+    double shift = 0;  // absolute
+    core::HessianKind kind = core::HessianKind::exact;
+  };
+  Preconditioner preconditioner() const;
+  // Factorizes `problem`'s Hessian at p.at again. The Hessian must be that of the problem p was
+  // taken with, up to terms linear in x (e.g. the dead loads of another load step). Throws
+  // erythro::Error if the factorization fails or p.at has the wrong size.
+  void restore(const Problem& problem, const Preconditioner& p);
+
  private:
   struct Factor;
   NewtonOptions options_;

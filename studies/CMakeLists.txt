@@ -1,5 +1,6 @@
 # erythro::studies: the paper's studies as library code, and the `erythro` program.
 add_library(erythro_studies
+  checkpoint.cpp
   cli_params.cpp
   deflation.cpp
   experiment.cpp

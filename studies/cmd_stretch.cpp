@@ -11,10 +11,12 @@
 
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
+#include "studies/checkpoint.hpp"
 #include "studies/cli_params.hpp"
 #include "studies/commands.hpp"
 #include "studies/experiment.hpp"
 #include "studies/figures.hpp"
+#include "studies/interrupt.hpp"
 #include "studies/network.hpp"
 #include "studies/scene.hpp"
 #include "studies/tweezers.hpp"
@@ -29,7 +31,7 @@ Action add_stretch_command(CLI::App& app) {
     uint64_t seed = 1;
     std::vector<double> snapshots;
     std::vector<std::string> bending_models;
-    bool quiet = false, no_plot = false, dry_run = false;
+    bool quiet = false, no_plot = false, dry_run = false, resume = false;
     std::map<std::string, CLI::Option*> opt;
     ParameterFlags flags;
   };
@@ -83,6 +85,9 @@ Action add_stretch_command(CLI::App& app) {
                       "forces (paper Fig. 7), e.g. eq4,eq15 [the --bending model]")
           ->delimiter(',')
           ->check(CLI::IsMember({"eq4", "eq15"}));
+  cmd->add_flag("--resume", o->resume,
+                "continue an interrupted ramp from DIR/tweezers.checkpoint if it exists (same "
+                "settings)");
   cmd->add_flag("--no-plot", o->no_plot, "no PNG figures");
   cmd->add_flag("--dry-run", o->dry_run,
                 "check the scene and flags, print the resolved settings as JSON, run nothing");
@@ -120,13 +125,17 @@ Action add_stretch_command(CLI::App& app) {
     if (given("bending_models")) models = o->bending_models;
     if (o->no_plot) plot = false;
     if (!(rs.force_max_pN > 0 && std::isfinite(rs.force_max_pN)))
-      throw Error(scene.path() + ": stretch.force_max_pN must be positive");
-    if (rs.steps < 1) throw Error(scene.path() + ": stretch.steps must be at least 1");
-    if (!(residual > 0)) throw Error(scene.path() + ": stretch.residual_pN must be positive");
+      throw Error(scene.where("stretch.force_max_pN", "stretch") +
+                  ": stretch.force_max_pN must be positive");
+    if (rs.steps < 1)
+      throw Error(scene.where("stretch.steps", "stretch") + ": stretch.steps must be at least 1");
+    if (!(residual > 0))
+      throw Error(scene.where("stretch.residual_pN", "stretch") +
+                  ": stretch.residual_pN must be positive");
     for (const std::string& m : models)
       if (m != "eq4" && m != "eq15")
-        throw Error(scene.path() + ": stretch.bending_models: unknown model '" + m +
-                    "' (eq4 or eq15)");
+        throw Error(scene.where("stretch.bending_models", "stretch") +
+                    ": stretch.bending_models: unknown model '" + m + "' (eq4 or eq15)");
     core::Parameters params = o->flags.resolve(scene);
     // A generated network is stress-free where it starts (the liquefied network's state)
     // unless the reference is chosen explicitly.
@@ -167,7 +176,10 @@ Action add_stretch_command(CLI::App& app) {
                     core::describe_infeasibility(e0, start.surface.x));
     }
     std::filesystem::create_directories(o->out);
-    bool all_converged = true;
+    // From here on, SIGINT and SIGTERM stop the ramp after the step (or Newton iteration) under
+    // way, with the outputs and checkpoint of the steps done.
+    catch_interrupts();
+    bool all_converged = true, interrupted = false;
     std::map<std::string, RampResult> results;
     for (const std::string& model : models) {
       core::Parameters p = params;
@@ -175,7 +187,19 @@ Action add_stretch_command(CLI::App& app) {
       const std::string dir = models.size() > 1 ? o->out + "/" + model : o->out;
       std::filesystem::create_directories(dir);
       rs.label = "stretch " + model + ": ";
-      RampResult r = tweezers_ramp(start.surface, start.reference, p, rs, dir);
+      // What the ramp is: a resumed ramp must be the same one (docs/cli.md).
+      const nlohmann::json fingerprint = {{"network", spec.describe()},
+                                          {"reference_mesh", spec.reference_mesh},
+                                          {"start", positions_hash(start.surface.x)},
+                                          {"vertices", start.surface.topology.num_vertices()},
+                                          {"parameters", to_json(p)},
+                                          {"force_max_pN", rs.force_max_pN},
+                                          {"steps", rs.steps},
+                                          {"snapshots_pN", rs.snapshots_pN},
+                                          {"solver", solver},
+                                          {"residual_pN", residual}};
+      RampResult r =
+          tweezers_ramp(start.surface, start.reference, p, rs, dir, o->resume, fingerprint);
       all_converged = all_converged && r.converged;
       nlohmann::json out = {
           {"network", spec.describe()},
@@ -183,6 +207,9 @@ Action add_stretch_command(CLI::App& app) {
           {"coarse_grained", start.coarse_grain},
           {"parameters", to_json(p)},
           {"loaded_vertices_per_end", core::tweezers_loads(start.surface.x, 1.0).size() / 2},
+          {"completed", r.completed()},
+          {"interrupted", r.interrupted},
+          {"resumed_steps", r.resumed_steps},
           {"steps", r.steps}};
       if (!scene.empty()) out["scene"] = scene.path();
       if (!experiment.empty())
@@ -202,9 +229,26 @@ Action add_stretch_command(CLI::App& app) {
         write_atomically(dir + "/sections.csv", [&](std::ostream& os) { os << sec.str(); });
       if (!o->quiet)
         std::fprintf(stderr, "stretch: wrote %s/tweezers.csv and tweezers.json\n", dir.c_str());
+      if (r.interrupted) {
+        // No figures (the user asked to stop) and no further models.
+        const int done = static_cast<int>(r.steps.size());
+        if (done == 0)
+          std::fprintf(stderr,
+                       "stretch: interrupted before the first load step was done; nothing to "
+                       "resume\n");
+        else
+          std::fprintf(stderr,
+                       "stretch: interrupted after load step %d of %d (F = %g pN); %s/"
+                       "tweezers.checkpoint holds it: the same command with --resume continues "
+                       "the ramp\n",
+                       done - 1, rs.steps, r.steps.back()["force_pN"].get<double>(), dir.c_str());
+        interrupted = true;
+        break;
+      }
       if (plot) plot_figures("tweezers", dir);
       results.emplace(model, std::move(r));
     }
+    if (interrupted) return 130;
     if (models.size() > 1) {
       // Paper Fig. 7: how far apart the shapes of two bending models are at each snapshot.
       const RampResult& a = results.at(models[0]);

@@ -15,7 +15,7 @@ extern "C" void on_signal(int sig) {
   if (g_signal != 0) std::_Exit(128 + sig);  // the second one: no more waiting
   g_signal = sig;
   const char msg[] =
-      "\nerythro: interrupted; finishing the step and writing a checkpoint "
+      "\nerythro: interrupted; writing the outputs of the steps done and a checkpoint "
       "(again to quit at once)\n";
   [[maybe_unused]] const auto n = write(2, msg, sizeof msg - 1);
 }

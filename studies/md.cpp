@@ -10,6 +10,7 @@
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
 #include "mesh/io.hpp"
+#include "studies/checkpoint.hpp"
 #include "studies/interrupt.hpp"
 #include "studies/tweezers.hpp"
 
@@ -158,16 +159,7 @@ MdResult run_md(const core::Energy& energy, const mesh::Surface& start, const Md
     } catch (const nlohmann::json::exception& e) {
       throw Error(checkpoint + ": corrupt checkpoint (" + e.what() + ")");
     }
-    if (j.at("fingerprint") != fingerprint) {
-      std::string key = "?";
-      for (const auto& [k, v] : fingerprint.items())
-        if (!j["fingerprint"].contains(k) || j["fingerprint"][k] != v) {
-          key = k;
-          break;
-        }
-      throw Error(checkpoint + ": written by a run with other settings ('" + key +
-                  "' differs); resume with the same settings, or remove it to start afresh");
-    }
+    require_same_settings(checkpoint, j.at("fingerprint"), fingerprint);
     md = std::make_unique<minimizers::Cgmd>(problem, std::move(state), s.cgmd);
     if (s.progress)
       std::fprintf(stderr, "md: resuming %s at step %lld\n", checkpoint.c_str(),

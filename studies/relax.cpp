@@ -25,16 +25,24 @@ minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const Rela
   const char* name = s.solver == SolverKind::newton  ? "newton"
                      : s.solver == SolverKind::lbfgs ? "lbfgs"
                                                      : "fire";
+  // Newton and FIRE may be left by an exception (RelaxStopped); L-BFGS may not, from inside
+  // NLopt's C code, so it does not poll s.stop.
+  const bool poll_stop = s.stop && s.solver != SolverKind::lbfgs;
   minimizers::ProgressCallback progress;
-  if (s.log)
-    progress = [&s, name](const minimizers::Progress& p) {
-      char line[200];
-      std::snprintf(line, sizeof line,
-                    "%s %6d  E %.10e pN nm  residual %.3e pN RMS, %.3e max  step %.2g %s"
-                    "  [%d factorizations, %d CG]  %.1f s\n",
-                    name, p.iteration, p.energy, p.residual_rms_pN, p.residual_max_pN, p.step,
-                    p.note, p.factorizations, p.pcg_iterations, p.wall_s);
-      *s.log << line << std::flush;
+  if (s.log || poll_stop)
+    progress = [&s, name, poll_stop](const minimizers::Progress& p) {
+      if (s.log) {
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "%s %6d  E %.10e pN nm  residual %.3e pN RMS, %.3e max  step %.2g %s"
+                      "  [%d factorizations, %d CG]  %.1f s\n",
+                      name, p.iteration, p.energy, p.residual_rms_pN, p.residual_max_pN, p.step,
+                      p.note, p.factorizations, p.pcg_iterations, p.wall_s);
+        *s.log << line << std::flush;
+      }
+      // Newton and FIRE work on their own copy of the positions (v below), so leaving by an
+      // exception leaves x unchanged.
+      if (poll_stop && s.stop()) throw RelaxStopped();
     };
   minimizers::Report r;
   if (s.solver == SolverKind::newton) {

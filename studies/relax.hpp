@@ -1,6 +1,8 @@
 #pragma once
 // Equilibrium shapes: relaxing a network under Eq. 1 with either minimizer, and the numbers a
 // relaxed shape is reported by.
+#include <exception>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
@@ -21,6 +23,15 @@ struct RelaxSettings {
   minimizers::Tolerances tolerances;
   int lbfgs_memory = 10;
   std::ostream* log = nullptr;  // progress lines, if set
+  // If set, polled after each Newton iteration (FIRE: every 1000 steps; L-BFGS: not at all, as
+  // NLopt cannot be left by an exception): when it returns true, relax throws RelaxStopped.
+  // E.g. studies::interrupted, so that SIGINT need not wait for the end of a long relaxation.
+  std::function<bool()> stop;
+};
+
+// Thrown by relax when RelaxSettings::stop says so; x is then as it was before the call.
+struct RelaxStopped : std::exception {
+  const char* what() const noexcept override { return "relaxation stopped"; }
 };
 
 // Relaxes x in place. A Newton solver may be passed to reuse its symbolic factorization across

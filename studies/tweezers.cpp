@@ -2,10 +2,15 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "mesh/atomic_file.hpp"
+#include "mesh/error.hpp"
 #include "mesh/io.hpp"
+#include "studies/checkpoint.hpp"
+#include "studies/interrupt.hpp"
 
 namespace erythro::studies {
 
@@ -23,24 +28,99 @@ Diameters tweezers_diameters(const mesh::Points& x, const std::vector<core::Poin
   return {std::abs(xmax - xmin) * 1e-3, 2 * std::sqrt(r2) * 1e-3};
 }
 
+namespace {
+
+nlohmann::json flat_json(const mesh::Points& x) {
+  return std::vector<double>(x.data(), x.data() + x.size());
+}
+
+mesh::Points points_from_json(const nlohmann::json& j, Eigen::Index vertices,
+                              const std::string& checkpoint) {
+  const std::vector<double> v = j.get<std::vector<double>>();
+  if (static_cast<Eigen::Index>(v.size()) != 3 * vertices)
+    throw Error(checkpoint + ": the checkpoint has " + std::to_string(v.size() / 3) +
+                " junctions, the network " + std::to_string(vertices));
+  mesh::Points x = Eigen::Map<const mesh::Points>(v.data(), 3, vertices);
+  if (!x.allFinite()) throw Error(checkpoint + ": the checkpoint holds non-finite positions");
+  return x;
+}
+
+}  // namespace
+
 RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& reference,
                          const core::Parameters& params, const RampSettings& rs,
-                         const std::string& dir) {
+                         const std::string& dir, bool resume, const nlohmann::json& fingerprint) {
   // The loaded vertices are chosen once, at the start (the 5% at each end along x).
   const std::vector<core::PointLoad> unit = core::tweezers_loads(start.x, 1.0);
+  const Eigen::Index n = start.x.cols();
+  const std::string checkpoint = dir + "/tweezers.checkpoint";
   mesh::Points x = start.x;
   minimizers::Newton newton;  // one solver: its symbolic factorization serves every step
-  std::ostringstream csv;
-  csv << "step,force_pN,axial_um,transverse_um,energy_pN_nm,residual_rms_pN,residual_max_pN,"
-         "iterations,wall_s,stop_reason\n";
+  const std::string header =
+      "step,force_pN,axial_um,transverse_um,energy_pN_nm,residual_rms_pN,residual_max_pN,"
+      "iterations,wall_s,stop_reason\n";
+  std::string rows;  // one per step done
   RampResult out;
   out.steps = nlohmann::json::array();
-  for (int k = 0; k <= rs.steps; ++k) {
+  int first = 0;
+  if (resume && std::filesystem::exists(checkpoint)) {
+    nlohmann::json j;
+    try {
+      std::ifstream in(checkpoint);
+      j = nlohmann::json::parse(in);
+      require_same_settings(checkpoint, j.at("fingerprint"), fingerprint);
+      first = j.at("steps_done").get<int>();
+      if (first < 1 || first > rs.steps + 1 || j.at("steps").size() != static_cast<size_t>(first))
+        throw Error(checkpoint + ": corrupt checkpoint (steps_done)");
+      x = points_from_json(j.at("x"), n, checkpoint);
+      rows = j.at("csv_rows").get<std::string>();
+      out.steps = j.at("steps");
+      for (const auto& s : j.at("snapshots"))
+        out.snapshots[s.at("force_pN").get<double>()] = points_from_json(s.at("x"), n, checkpoint);
+      // The Newton solver's preconditioner, so that the steps to come are those of the
+      // uninterrupted ramp, bit for bit (minimizers/newton.hpp).
+      const nlohmann::json& pc = j.at("preconditioner");
+      if (!pc.is_null()) {
+        minimizers::Newton::Preconditioner p;
+        p.at = minimizers::flat(points_from_json(pc.at("at"), n, checkpoint));
+        p.shift = pc.at("shift").get<double>();
+        p.kind = pc.at("kind").get<std::string>() == "convex" ? core::HessianKind::convex
+                                                              : core::HessianKind::exact;
+        const core::Energy energy(start.topology, params, reference, unit);
+        newton.restore(minimizers::EnergyProblem(energy), p);
+      }
+      for (const auto& s : out.steps) {
+        out.curve.push_back({s.at("force_pN").get<double>(), s.at("axial_um").get<double>(), 0.0,
+                             s.at("transverse_um").get<double>(), 0.0});
+        out.converged = out.converged && s.at("converged").get<bool>();
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(checkpoint + ": corrupt checkpoint (" + e.what() + ")");
+    }
+    out.resumed_steps = first;
+    if (rs.progress)
+      std::fprintf(stderr, "%sresuming %s after load step %d of %d (F = %g pN)\n", rs.label.c_str(),
+                   checkpoint.c_str(), first - 1, rs.steps,
+                   rs.force_max_pN * (first - 1) / rs.steps);
+  }
+  RelaxSettings relax_settings = rs.relax;
+  relax_settings.stop = interrupted;  // a long Newton step need not run to its end
+  for (int k = first; k <= rs.steps; ++k) {
+    if (interrupted()) {
+      out.interrupted = true;
+      break;
+    }
     const double F = rs.force_max_pN * k / rs.steps;
     std::vector<core::PointLoad> loads = unit;
     for (auto& l : loads) l.force *= F;
     const core::Energy energy(start.topology, params, reference, loads);
-    const minimizers::Report r = relax(energy, x, rs.relax, &newton);
+    minimizers::Report r;
+    try {
+      r = relax(energy, x, relax_settings, &newton);
+    } catch (const RelaxStopped&) {
+      out.interrupted = true;  // x is still the last step's shape
+      break;
+    }
     out.converged = out.converged && minimizers::converged(r.stop);
     const Diameters d = tweezers_diameters(x, unit);
     out.curve.push_back({F, d.axial_um, 0.0, d.transverse_um, 0.0});
@@ -48,7 +128,7 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
     std::snprintf(line, sizeof line, "%d,%.10g,%.10g,%.10g,%.12g,%.6g,%.6g,%d,%.6g,%s\n", k, F,
                   d.axial_um, d.transverse_um, r.energy, r.residual_rms_pN, r.residual_max_pN,
                   r.iterations, r.wall_s, minimizers::to_string(r.stop));
-    csv << line;
+    rows += line;
     nlohmann::json j = relax_summary(energy, x, r);
     j.erase("parameters");
     j["step"] = k;
@@ -57,7 +137,7 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
     j["transverse_um"] = d.transverse_um;
     out.steps.push_back(j);
     // After every step, so that an interrupted ramp leaves the steps done.
-    write_atomically(dir + "/tweezers.csv", [&](std::ostream& os) { os << csv.str(); });
+    write_atomically(dir + "/tweezers.csv", [&](std::ostream& os) { os << header << rows; });
     for (double snap : rs.snapshots_pN)
       if (std::abs(snap - F) <= 1e-9 * std::max(1.0, rs.force_max_pN)) {
         out.snapshots[snap] = x;
@@ -69,12 +149,31 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
         mesh::write_vtp(dir + name, {start.topology, x},
                         {{"force_pN", 3, {force.data(), force.data() + force.size()}}});
       }
+    // Last: a checkpoint refers only to outputs already written.
+    nlohmann::json snapshots = nlohmann::json::array();
+    for (const auto& [f, xs] : out.snapshots)
+      snapshots.push_back({{"force_pN", f}, {"x", flat_json(xs)}});
+    nlohmann::json preconditioner;  // null: none (L-BFGS and FIRE keep no state across steps)
+    if (const minimizers::Newton::Preconditioner p = newton.preconditioner(); p.at.size() > 0)
+      preconditioner = {{"at", flat_json(minimizers::points(p.at))},
+                        {"shift", p.shift},
+                        {"kind", p.kind == core::HessianKind::convex ? "convex" : "exact"}};
+    const nlohmann::json c = {{"fingerprint", fingerprint},
+                              {"steps_done", k + 1},
+                              {"csv_rows", rows},
+                              {"steps", out.steps},
+                              {"x", flat_json(x)},
+                              {"snapshots", snapshots},
+                              {"preconditioner", preconditioner}};
+    write_atomically(checkpoint, [&](std::ostream& os) { os << c.dump() << '\n'; });
     if (rs.progress)
       std::fprintf(stderr,
                    "%sF = %7.2f pN  axial %.4f um  transverse %.4f um  %s in %d steps, %.2f s\n",
                    rs.label.c_str(), F, d.axial_um, d.transverse_um, minimizers::to_string(r.stop),
                    r.iterations, r.wall_s);
   }
+  // A resumed ramp that had nothing left to do still leaves its CSV.
+  write_atomically(dir + "/tweezers.csv", [&](std::ostream& os) { os << header << rows; });
   return out;
 }
 

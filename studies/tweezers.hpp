@@ -36,17 +36,28 @@ struct RampResult {
   std::vector<TweezersPoint> curve;          // force and diameters per step (no error bars)
   nlohmann::json steps;                      // per step: relax_summary + force and diameters
   std::map<double, mesh::Points> snapshots;  // shapes at the snapshot forces
-  bool converged = true;                     // every step converged
+  bool converged = true;                     // every step done converged
+  bool interrupted = false;  // SIGINT or SIGTERM (studies/interrupt.hpp) stopped the ramp
+  int resumed_steps = 0;     // steps taken from the checkpoint (--resume), not recomputed
+  bool completed() const { return !interrupted; }
 };
 
 // Ramps the total force F from 0 to force_max_pN on the N+ and N- vertices (the 5% at each end
 // along x of `start`), each step a quasi-static equilibrium warm-started from the last (one
 // Newton solver, so its symbolic factorization serves every step). After each step, `dir`
-// gets tweezers.csv rewritten atomically, so an interrupted ramp keeps the steps done, and at
-// each snapshot force stretch_<F>pN.vtp with the force per vertex.
+// gets, each atomically: tweezers.csv (the steps done), at each snapshot force
+// stretch_<F>pN.vtp with the force per vertex, and last the checkpoint tweezers.checkpoint
+// (JSON: `fingerprint`, the steps done with their CSV rows and summaries, the shape after the last
+// step and the snapshot shapes, all exact). studies::interrupted() is polled between steps and
+// Newton iterations; when it turns true the step under way is dropped and the ramp returns
+// with `interrupted`, its outputs and checkpoint those of the last step done. With `resume`, a
+// checkpoint in `dir` (if there is one) is continued after its last step; it must have been
+// written with the same `fingerprint` (the settings that
+// determine the ramp; else erythro::Error naming the first key that differs).
 RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& reference,
                          const core::Parameters& params, const RampSettings& settings,
-                         const std::string& dir);
+                         const std::string& dir, bool resume = false,
+                         const nlohmann::json& fingerprint = nlohmann::json::object());
 
 // The comparison with an experiment at each experimental force in the ramp's range: writes
 // dir/experiment.csv and returns the JSON summary (RMS and mean relative differences, points).

@@ -570,6 +570,87 @@ TEST_F(Cli, UnwritableOutFilePrintsNothing) {
   EXPECT_THAT(r.err, HasSubstr(file("no/such/dir/e.json")));
 }
 
+// Every kind of bad mesh file, given to every command that reads one: exit 2, a message naming
+// the file (and the line, for syntax), nothing written: the --out folder is not even created.
+TEST_F(Cli, BadMeshFilesFailEveryCommandBeforeWritingAnything) {
+  run_json({"mesh", "--level", "2", "--out", file("base.off")});  // 162 vertices, 320 faces
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(read_text(file("base.off")));
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  ASSERT_EQ(lines[1], "162 320 480");
+  const int first_vertex = 2, first_face = 2 + 162;  // line indices from 0
+  auto first_token_replaced = [&](std::vector<std::string> l, int line, const std::string& by) {
+    l[line] = by + l[line].substr(l[line].find(' '));
+    return l;
+  };
+  struct Case {
+    std::string name;
+    std::vector<std::string> lines;
+    std::string message;  // after "<file>"
+  };
+  std::vector<Case> cases;
+  cases.push_back({"malformed", first_token_replaced(lines, first_vertex + 4, "1.5abc"),
+                   ":7: coordinate '1.5abc' is not a number"});
+  cases.push_back({"nan", first_token_replaced(lines, first_vertex + 4, "nan"),
+                   ":7: coordinate 'nan' is not a finite number"});
+  cases.push_back({"truncated",
+                   std::vector<std::string>(lines.begin(), lines.begin() + first_vertex + 10),
+                   ":12: file ends after 10 of 162 vertices"});
+  {
+    std::vector<std::string> l(lines.begin(), lines.end() - 1);  // the last face dropped
+    l[1] = "162 319 480";
+    cases.push_back({"open", l, "the surface is open"});
+  }
+  {
+    // A fin: a new vertex and a third triangle on the first face's first edge.
+    std::vector<std::string> l = lines;
+    std::istringstream f(l[first_face]);
+    int n, a, b;
+    f >> n >> a >> b;
+    l[1] = "163 321 480";
+    l.insert(l.begin() + first_face, "0 0 9000");
+    l.push_back("3 " + std::to_string(a) + " " + std::to_string(b) + " 162");
+    cases.push_back({"non_manifold", l, "(non-manifold)"});
+  }
+  {
+    std::vector<std::string> l = lines;
+    std::istringstream f(l[first_face + 7]);
+    int n, a, b, c;
+    f >> n >> a >> b >> c;
+    l[first_face + 7] =
+        "3 " + std::to_string(b) + " " + std::to_string(a) + " " + std::to_string(c);
+    cases.push_back({"inconsistent", l, "the orientation is inconsistent"});
+  }
+  {
+    // Vertex 0 pushed through the centre to 1.5 radii on the far side.
+    std::vector<std::string> l = lines;
+    std::istringstream f(l[first_vertex]);
+    double x, y, z;
+    f >> x >> y >> z;
+    l[first_vertex] = exact(-1.5 * x) + " " + exact(-1.5 * y) + " " + exact(-1.5 * z);
+    cases.push_back({"self_intersecting", l, "the surface is self-intersecting"});
+  }
+  for (const Case& c : cases) {
+    const std::string mesh = file(c.name + ".off");
+    {
+      std::ofstream out(mesh);
+      for (const std::string& l : c.lines) out << l << '\n';
+    }
+    const Args commands[] = {{"energy", mesh, "--out", file("o.json")},
+                             {"relax", mesh, "--out", file("o"), "--quiet"},
+                             {"stretch", mesh, "--out", file("o"), "--quiet"},
+                             {"md", mesh, "--out", file("o"), "--quiet"}};
+    for (const Args& args : commands) {
+      const Result r = run_failing(args);
+      EXPECT_EQ(r.status, 2) << c.name << " " << args[0] << ": " << r.err;
+      EXPECT_THAT(r.err, AllOf(HasSubstr("erythro: error: " + mesh), HasSubstr(c.message)))
+          << c.name << " " << args[0];
+    }
+  }
+}
+
 }  // namespace
 
 TEST_F(Cli, SphereBendingJsonConvergesToTheShapeFactor) {
@@ -831,6 +912,59 @@ TEST_F(Cli, SceneErrorsNameTheFileAndLine) {
   EXPECT_THAT(d.err, HasSubstr("bad.toml:3: unknown key 'deflate.k_bend'"));
 }
 
+// A mistyped key names itself, its file and line, and the key meant if one is close; a value of
+// the wrong type or out of range names its key and line. Each for every study command; nothing is
+// written.
+TEST_F(Cli, SceneKeysAndValuesAreNamedWithTheirLine) {
+  struct Case {
+    std::string command, text, message;
+  };
+  const Case cases[] = {
+      // Mistyped keys, with the suggestion.
+      {"stretch", "study = \"stretch\"\n[stretch]\nforce_max = 3\n",
+       "bad.toml:3: unknown key 'stretch.force_max'; did you mean 'stretch.force_max_pN'?"},
+      {"stretch", "study = \"stretch\"\n[netwrk]\nlevel = 3\n",
+       "bad.toml:3: unknown key 'netwrk.level'; did you mean 'network.level'?"},
+      {"stretch", "study = \"stretch\"\n[parameters]\nk_bnd = 3\n",
+       "bad.toml:3: unknown key 'parameters.k_bnd'; did you mean 'parameters.k_bend'?"},
+      {"md", "study = \"md\"\n[md]\ntemperature = 300\n",
+       "bad.toml:3: unknown key 'md.temperature'; did you mean 'md.temperature_K'?"},
+      {"deflate", "study = \"deflate\"\n\n[deflate]\nstep = 3\n",
+       "bad.toml:4: unknown key 'deflate.step'; did you mean 'deflate.steps'?"},
+      // ... and none where nothing is close.
+      {"stretch", "study = \"stretch\"\ncolour = \"red\"\n",
+       "bad.toml:2: unknown key 'colour' (docs/studies.md lists the keys of each study)"},
+      // Values of the wrong type.
+      {"stretch", "study = \"stretch\"\n[stretch]\nforce_max_pN = \"200\"\n",
+       "bad.toml:3: 'stretch.force_max_pN' must be a number"},
+      {"md", "study = \"md\"\n[md]\nsteps = 1.5\n", "bad.toml:3: 'md.steps' must be an integer"},
+      {"deflate", "study = \"deflate\"\n[deflate]\nk_bend_kBT = 69\n",
+       "bad.toml:3: 'deflate.k_bend_kBT' must be an array of numbers"},
+      // Values out of range.
+      {"stretch", "study = \"stretch\"\n[stretch]\n\nforce_max_pN = -5\n",
+       "bad.toml:4: stretch.force_max_pN must be positive"},
+      {"stretch", "study = \"stretch\"\n[parameters]\np = 7.5\nk_bend = -1\n",
+       "bad.toml:4: parameter k_bend = -1 is out of range"},
+      {"stretch", "study = \"stretch\"\n[network]\nlevel = 12\n",
+       "bad.toml:3: network.level must be 1 to 8, not 12"},
+      {"md", "study = \"md\"\n[md]\nomega_dt = 0.5\n",
+       "bad.toml:3: md.omega_dt must be in (0, 0.3]"},
+      {"md", "study = \"md\"\n[parameters]\nlmax_ratio = 0.9\n",
+       "bad.toml:3: parameter lmax_ratio = 0.9 is out of range"},
+      {"deflate", "study = \"deflate\"\n[deflate]\nsteps = 0\n",
+       "bad.toml:3: deflate.steps must be at least 1"},
+      {"deflate", "study = \"deflate\"\n[parameters]\nhardening_onset = 5\n",
+       "bad.toml:3: parameter hardening_onset_ratio = 5 is out of range"},
+  };
+  for (const Case& c : cases) {
+    std::ofstream(file("bad.toml")) << c.text;
+    const Result r = run_failing({c.command, "--scene", file("bad.toml"), "--out", file("never")});
+    EXPECT_EQ(r.status, 2) << c.text;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.text;
+    fs::remove(file("bad.toml"));
+  }
+}
+
 TEST_F(Cli, EveryShippedSceneResolves) {
   const fs::path dir = fs::path(ERYTHRO_SOURCE_DIR) / "studies" / "scenes";
   int n = 0;
@@ -1060,22 +1194,41 @@ TEST_F(Cli, MdSamplesTheThermostattedRunAndResumesItBitForBit) {
   EXPECT_THAT(c.err, AllOf(HasSubstr("md.checkpoint"), HasSubstr("'thermostat_steps' differs")));
 }
 
+// Runs `args` in the background, sends `signal` once the shell test `ready` holds (polled every
+// 50 ms, at most a minute), and returns the exit status.
+int run_interrupted(const Args& args, const std::string& ready, const char* signal) {
+  std::string cmd = shell_quote(ERYTHRO_BINARY);
+  for (const auto& arg : args) cmd.append(" ").append(shell_quote(arg));
+  std::string script = cmd;
+  script.append(" 2>/dev/null & pid=$!; for i in $(seq 1200); do ")
+      .append(ready)
+      .append(" && break; sleep 0.05; done; kill -")
+      .append(signal)
+      .append(" $pid; wait $pid; echo $?");
+  FILE* pipe = ::popen(("bash -c " + shell_quote(script)).c_str(), "r");
+  if (!pipe) return -1;
+  char buf[64] = {};
+  const bool got = std::fgets(buf, sizeof buf, pipe) != nullptr;
+  ::pclose(pipe);
+  return got ? std::atoi(buf) : -1;
+}
+
+// Shell tests for run_interrupted: `path` exists; the CSV `path` has more than `rows` data rows.
+std::string exists(const std::string& path) {
+  return "[ -e " + shell_quote(path) + " ]";
+}
+std::string has_rows(const std::string& path, int rows) {
+  return exists(path) + " && [ $(wc -l < " + shell_quote(path) + ") -gt " +
+         std::to_string(rows + 1) + " ]";
+}
+
 TEST_F(Cli, MdInterruptedKeepsItsStepsAndResumes) {
   // SIGINT once the first checkpoint is there: the run finishes its step, writes everything
   // and exits 130; --resume then completes it.
   const std::string out = file("i");
-  std::string cmd = shell_quote(ERYTHRO_BINARY);
-  for (const auto& arg : concat(kSmallMd, {"--out", out, "--steps", "100000000"}))
-    cmd += " " + shell_quote(arg);
-  const std::string script = cmd + " 2>/dev/null & pid=$!; for i in $(seq 600); do [ -e " +
-                             shell_quote(out + "/md.checkpoint") +
-                             " ] && break; sleep 0.1; done; kill -INT $pid; wait $pid; echo $?";
-  FILE* pipe = ::popen(("bash -c " + shell_quote(script)).c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  char buf[64] = {};
-  ASSERT_NE(std::fgets(buf, sizeof buf, pipe), nullptr);
-  ::pclose(pipe);
-  EXPECT_EQ(std::atoi(buf), 130);
+  EXPECT_EQ(run_interrupted(concat(kSmallMd, {"--out", out, "--steps", "100000000"}),
+                            exists(out + "/md.checkpoint"), "INT"),
+            130);
   const json j = json::parse(read_text(out + "/md.json"));
   EXPECT_TRUE(j["interrupted"]);
   EXPECT_FALSE(j["completed"]);
@@ -1140,4 +1293,120 @@ TEST_F(Cli, MdCheckDampedRunAndFireReachNewtonsMinimum) {
   EXPECT_TRUE(fs::exists(file("c/md_check.csv")));
   EXPECT_TRUE(fs::exists(file("c/F5pN/md.csv")));
   EXPECT_TRUE(fs::exists(file("c/F5pN/damped.csv")));
+}
+
+// ---- erythro stretch: interrupted and resumed ------------------------------------------------
+
+// The 500-vertex network on the biconcave surface, stretched to 30 pN in 30 load steps (about
+// 0.05 s each).
+constexpr int kRampSteps = 30;
+const Args kSmallRamp = {"stretch",
+                         "--level",
+                         "3",
+                         "--vertices",
+                         "500",
+                         "--seed",
+                         "2",
+                         "--shape",
+                         "biconcave",
+                         "--force-max",
+                         "30",
+                         "--steps",
+                         std::to_string(kRampSteps),
+                         "--no-plot",
+                         "--quiet"};
+
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream lines(text);
+  std::string line;
+  std::getline(lines, line);  // header
+  while (std::getline(lines, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+TEST_F(Cli, StretchInterruptedKeepsItsStepsAndResumesToTheSameRamp) {
+  // The ramp without interruption.
+  const Result a = run(concat(kSmallRamp, {"--out", file("a"), "--snapshots", "15,30"}));
+  ASSERT_EQ(a.status, 0) << a.err;
+  const std::string full = read_text(file("a/tweezers.csv"));
+
+  // SIGINT after a few steps: exit 130, the steps done in tweezers.csv and tweezers.json, and
+  // the checkpoint.
+  const std::string out = file("b");
+  const Args b = concat(kSmallRamp, {"--out", out, "--snapshots", "15,30"});
+  ASSERT_EQ(run_interrupted(b, has_rows(out + "/tweezers.csv", 3), "INT"), 130);
+  const json j = json::parse(read_text(out + "/tweezers.json"));
+  EXPECT_TRUE(j["interrupted"]);
+  EXPECT_FALSE(j["completed"]);
+  const size_t done = j["steps"].size();
+  EXPECT_GE(done, 3u);
+  ASSERT_LT(done, kRampSteps + 1u) << "the ramp ended before the signal: make it longer";
+  const auto rows = csv_rows(read_text(out + "/tweezers.csv"));
+  ASSERT_EQ(rows.size(), done);  // the CSV and the JSON agree on the steps done
+  for (size_t k = 0; k < done; ++k) {
+    EXPECT_EQ(rows[k][0], std::to_string(k));
+    EXPECT_EQ(rows[k][9], "residual");
+  }
+  EXPECT_TRUE(fs::exists(out + "/tweezers.checkpoint"));
+  EXPECT_THAT(read_text(out + "/tweezers.csv"), Not(HasSubstr("nan")));
+
+  // Resuming with other settings is refused by name, the outputs untouched.
+  const std::string before = read_text(out + "/tweezers.csv");
+  const Result c = run(concat(b, {"--resume", "--k-bend", "100"}));
+  EXPECT_EQ(c.status, 2);
+  EXPECT_THAT(
+      c.err, AllOf(HasSubstr("tweezers.checkpoint"), HasSubstr("'parameters.k_bend_kBT' differs")));
+  const Result d = run(concat(b, {"--resume", "--residual", "1e-5"}));
+  EXPECT_THAT(d.err, HasSubstr("'residual_pN' differs"));
+  EXPECT_EQ(read_text(out + "/tweezers.csv"), before);
+
+  // --resume continues it to the end: the same ramp as without the interruption.
+  const Result r = run(concat(b, {"--resume"}));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json k = json::parse(read_text(out + "/tweezers.json"));
+  EXPECT_TRUE(k["completed"]);
+  EXPECT_EQ(k["resumed_steps"], done);
+  // Bit for bit the uninterrupted ramp (the checkpoint restores the Newton solver's
+  // preconditioner, which it carries from step to step): every column but the wall time.
+  const auto want = csv_rows(full), got = csv_rows(read_text(out + "/tweezers.csv"));
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t s = 0; s < want.size(); ++s) {
+    ASSERT_EQ(got[s].size(), 10u);
+    for (int col = 0; col < 10; ++col) {
+      if (col == 8) continue;  // wall_s
+      EXPECT_EQ(got[s][col], want[s][col]) << "step " << s << ", column " << col;
+    }
+  }
+  for (const char* f : {"stretch_15pN.vtp", "stretch_30pN.vtp"})
+    EXPECT_EQ(read_text(out + "/" + f), read_text(file("a/") + f)) << f;
+  EXPECT_EQ(read_text(out + "/sections.csv"), read_text(file("a/sections.csv")));
+}
+
+TEST_F(Cli, StretchStopsOnSigtermAndResumesTwice) {
+  const std::string out = file("t");
+  const Args t = concat(kSmallRamp, {"--out", out});
+  ASSERT_EQ(run_interrupted(t, has_rows(out + "/tweezers.csv", 2), "TERM"), 130);
+  const json j = json::parse(read_text(out + "/tweezers.json"));
+  EXPECT_TRUE(j["interrupted"]);
+  EXPECT_EQ(csv_rows(read_text(out + "/tweezers.csv")).size(), j["steps"].size());
+  // A resumed run that is interrupted again resumes again.
+  ASSERT_EQ(run_interrupted(
+                concat(t, {"--resume"}),
+                has_rows(out + "/tweezers.csv", static_cast<int>(j["steps"].size()) + 2), "INT"),
+            130);
+  const Result r = run(concat(t, {"--resume"}));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(csv_rows(read_text(out + "/tweezers.csv")).size(), kRampSteps + 1u);
+  // Resuming a finished ramp recomputes nothing and rewrites the same results.
+  const std::string csv = read_text(out + "/tweezers.csv");
+  const Result again = run(concat(t, {"--resume"}));
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(read_text(out + "/tweezers.csv"), csv);
+  EXPECT_EQ(json::parse(read_text(out + "/tweezers.json"))["resumed_steps"], kRampSteps + 1);
 }
