@@ -85,8 +85,8 @@ std::vector<Run> plan(const std::string& group) {
     add({"L6"}, "fire", {1e-1}, 4, 300);
   }
   if (group == "cgmd") {
-    add({"L3", "L4"}, "cgmd", {1e-1, 1e-2, 1e-3}, 4, 120);
-    add({"L5"}, "cgmd", {1e-1}, 4, 120);
+    add({"L3"}, "cgmd", {1e-1, 1e-2, 1e-3}, 4, 60);
+    add({"L4"}, "cgmd", {1e-1, 1e-2}, 4, 60);
   }
   return runs;
 }

@@ -482,9 +482,9 @@ RVE_REFERENCE = "L6/newton/1e-08/4"
 RVE_FORCES = (50.0, 100.0, 150.0, 200.0)
 
 
-def rve_errors(run, ref):
-    """Largest relative errors over the forces of RVE_FORCES: diameters (axial, transverse, both)
-    and the energy change E(F) - E(0), against the reference run."""
+def rve_errors(run, ref, forces=RVE_FORCES):
+    """Largest relative errors over the forces of RVE_FORCES that the run has: diameters (axial,
+    transverse, both) and the energy change E(F) - E(0), against the reference run."""
     def at(r, F):
         for p in r["points"]:
             if abs(p["force_pN"] - F) < 1e-9:
@@ -493,14 +493,18 @@ def rve_errors(run, ref):
 
     ea = et = ee = 0.0
     e0, r0 = at(run, 0.0)["energy_pN_nm"]["total"], at(ref, 0.0)["energy_pN_nm"]["total"]
-    for F in RVE_FORCES:
+    compared = 0
+    for F in forces:
         p, q = at(run, F), at(ref, F)
         if p is None:
-            return None
+            continue  # a ramp of 1 or 2 load steps has only 200 pN, or 100 and 200 pN
+        compared += 1
         ea = max(ea, abs(p["axial_um"] / q["axial_um"] - 1))
         et = max(et, abs(p["transverse_um"] / q["transverse_um"] - 1))
         dq = q["energy_pN_nm"]["total"] - r0
         ee = max(ee, abs((p["energy_pN_nm"]["total"] - e0) / dq - 1))
+    if compared == 0:
+        return None
     return ea, et, max(ea, et), ee
 
 
@@ -528,35 +532,46 @@ def runtime_vs_error(d):
         if r["key"] == RVE_REFERENCE:
             continue
         e = rve_errors(r, ref)
+        h = rve_errors(r, ref, (150.0, 200.0))
         if e is not None:
-            rows.append(dict(r, err_axial=e[0], err_transverse=e[1], err=e[2], err_energy=e[3]))
+            rows.append(dict(r, err_axial=e[0], err_transverse=e[1], err=e[2], err_energy=e[3],
+                             err_high=h[2] if h else float("nan")))
     rows.sort(key=lambda r: r["wall_s"])
-    front, best = [], float("inf")
-    for r in rows:
-        if r["converged"] and r["err"] < best:
-            best = r["err"]
-            front.append(r)
+
+    def pareto(key):
+        front, best = [], float("inf")
+        for r in rows:
+            if r["converged"] and r[key] < best:
+                best = r[key]
+                front.append(r)
+        return front
+
+    front, front_high = pareto("err"), pareto("err_high")
     front_keys = {r["key"] for r in front}
 
     def label(r):
         return "%s %s %g pN, %d steps" % (r["network"], r["solver"], r["residual_pN"], r["steps"])
 
+    order = {"newton": 0, "lbfgs": 1, "fire": 2, "cgmd": 3}
     lines = ["| network | vertices | solver | residual pN | load steps | wall s | evaluations "
-             "| axial err | transverse err | energy err | converged | Pareto |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in sorted(rows, key=lambda r: (r["solver"], r["vertices"], -r["residual_pN"],
-                                         r["steps"])):
-        lines.append("| %s | %d | %s | %g | %d | %.2f | %d | %.2e | %.2e | %.2e | %s | %s |" % (
-            r["network"], r["vertices"], r["solver"], r["residual_pN"], r["steps"], r["wall_s"],
-            r["evaluations"], r["err_axial"], r["err_transverse"], r["err_energy"],
-            "yes" if r["converged"] else "no", "**yes**" if r["key"] in front_keys else ""))
-    lines += ["", "Cheapest configuration on the Pareto front for each accuracy (largest "
-              "relative diameter error at 50-200 pN):", ""]
-    for target in (1e-2, 1e-3, 1e-4):
-        pick = next((r for r in front if r["err"] <= target), None)
-        lines.append("- %g%%: %s" % (100 * target, "none measured" if pick is None else
-                                     "%s (%.2f s, error %.2e)" % (label(pick), pick["wall_s"],
-                                                                  pick["err"])))
+             "| axial err | transverse err | energy err | err 150-200 pN | converged | Pareto |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: (order.get(r["solver"], 9), r["vertices"],
+                                         -r["residual_pN"], r["steps"])):
+        lines.append("| %s | %d | %s | %g | %d | %.2f | %d | %.2e | %.2e | %.2e | %.2e | %s | %s |"
+                     % (r["network"], r["vertices"], r["solver"], r["residual_pN"], r["steps"],
+                        r["wall_s"], r["evaluations"], r["err_axial"], r["err_transverse"],
+                        r["err_energy"], r["err_high"], "yes" if r["converged"] else "no",
+                        "**yes**" if r["key"] in front_keys else ""))
+    for name, fr, key in (("at 50-200 pN", front, "err"), ("at 150-200 pN", front_high,
+                                                             "err_high")):
+        lines += ["", "Cheapest configuration on the Pareto front for each accuracy (largest "
+                  "relative diameter error %s):" % name, ""]
+        for target in (1e-2, 1e-3, 1e-4):
+            pick = next((r for r in fr if r[key] <= target), None)
+            lines.append("- %g%%: %s" % (100 * target, "none measured" if pick is None else
+                                         "%s (%.2f s, error %.2e)" % (label(pick), pick["wall_s"],
+                                                                      pick[key])))
     lines += ["", "Cost against network size N, wall s ~ N^a, levels L3-L6 at one tolerance:", ""]
     for solver in ("newton", "lbfgs", "fire", "cgmd"):
         for tol in (1e-3, 1e-2, 1e-1):
@@ -581,27 +596,33 @@ def runtime_vs_error(d):
     os.replace(tmp, os.path.join(d, "summary.md"))
     print(text)
 
-    fig, ax = plt.subplots(figsize=(7.5, 5.2))
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), sharey=True)
     colors = {"newton": "C0", "lbfgs": "C1", "fire": "C2", "cgmd": "C3"}
     markers = {"L3": "v", "L4": "s", "L5": "D", "L6": "o", "paper": "*"}
     floor = 1e-7  # errors below it (solver runs on the reference network) are drawn at it
-    for r in rows:
-        ax.loglog(r["wall_s"], max(r["err"], floor), markers.get(r["network"], "x"),
-                  color=colors.get(r["solver"], "k"), ms=7 if r["converged"] else 4,
-                  mfc=colors.get(r["solver"], "k") if r["converged"] else "none", alpha=0.85)
-    ax.loglog([r["wall_s"] for r in front], [max(r["err"], floor) for r in front], "k-",
-              lw=1, alpha=0.6, label="Pareto front")
-    for s_, c in colors.items():
-        ax.plot([], [], "o", color=c, label=s_)
-    for n, m in markers.items():
-        ax.plot([], [], m, color="gray", label=n)
-    for t in (1e-2, 1e-3, 1e-4):
-        ax.axhline(t, color="gray", lw=0.5, ls=":")
-    ax.set_xlabel("wall time of the ramp 0-200 pN (s)")
-    ax.set_ylabel("largest relative diameter error, 50-200 pN")
-    ax.set_title("Tweezers ramp: run time against error (reference: L6 Newton 1e-8 pN)")
-    ax.legend(loc="best", fontsize=7, ncol=2)
-    ax.grid(alpha=0.3, which="both")
+    for ax, fr, key, name in ((axes[0], front, "err", "50-200 pN"),
+                              (axes[1], front_high, "err_high", "150-200 pN")):
+        for r in rows:
+            if r[key] != r[key]:  # NaN: the run has no load step at these forces
+                continue
+            c = colors.get(r["solver"], "k")
+            ax.loglog(r["wall_s"], max(r[key], floor), markers.get(r["network"], "x"), color=c,
+                      ms=7 if r["converged"] else 5, mfc=c if r["converged"] else "none",
+                      alpha=0.85)
+        ax.loglog([r["wall_s"] for r in fr], [max(r[key], floor) for r in fr], "k-", lw=1,
+                  alpha=0.6, label="Pareto front")
+        for s_, c in colors.items():
+            ax.plot([], [], "o", color=c, label=s_)
+        for n, m in markers.items():
+            ax.plot([], [], m, color="gray", label=n)
+        for t in (1e-2, 1e-3, 1e-4):
+            ax.axhline(t, color="gray", lw=0.5, ls=":")
+        ax.set_xlabel("wall time of the ramp 0-200 pN (s, one thread)")
+        ax.set_title("largest relative diameter error at %s" % name)
+        ax.grid(alpha=0.3, which="both")
+    axes[0].set_ylabel("relative error against L6 Newton 1e-8 pN")
+    axes[0].legend(loc="lower left", fontsize=7, ncol=2)
+    fig.suptitle("Tweezers ramp: run time against error (open: not converged)")
     save(fig, os.path.join(d, "runtime_vs_error.png"))
 
 

@@ -48,8 +48,9 @@ minimizers::Report relax(const Cell& c, mesh::Points& x, const std::vector<core:
   rs.tolerances.max_iterations = 200000;
   const minimizers::Report r = studies::relax(e, x, rs);
   EXPECT_TRUE(x.allFinite());
-  if (r.stop != minimizers::StopReason::infeasible_start)
+  if (r.stop != minimizers::StopReason::infeasible_start) {
     EXPECT_TRUE(std::isfinite(r.energy)) << r.message;
+  }
   return r;
 }
 
