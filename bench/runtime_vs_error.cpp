@@ -81,12 +81,13 @@ std::vector<Run> plan(const std::string& group) {
     add({"L6"}, "lbfgs", {1e-1, 1e-2}, 4, 300);
   }
   if (group == "fire") {
-    add({"L3", "L4", "L5"}, "fire", {1e-1, 1e-2, 1e-3}, 4, 300);
-    add({"L6"}, "fire", {1e-1}, 4, 300);
+    add({"L3", "L4"}, "fire", {1e-1, 1e-2, 1e-3}, 4, 120);
+    add({"L5"}, "fire", {1e-1, 1e-2, 1e-3, 1e-4}, 4, 120);
+    add({"L6"}, "fire", {1e-1, 1e-3}, 4, 300);
   }
   if (group == "cgmd") {
     add({"L3"}, "cgmd", {1e-1, 1e-2, 1e-3}, 4, 60);
-    add({"L4"}, "cgmd", {1e-1, 1e-2}, 4, 60);
+    add({"L4"}, "cgmd", {1e-1, 1e-2, 1e-3}, 4, 60);
   }
   return runs;
 }

@@ -563,6 +563,35 @@ def runtime_vs_error(d):
                         r["wall_s"], r["evaluations"], r["err_axial"], r["err_transverse"],
                         r["err_energy"], r["err_high"], "yes" if r["converged"] else "no",
                         "**yes**" if r["key"] in front_keys else ""))
+    # A run's error against the reference mixes the network's discretization error with the
+    # solver's; the two can cancel by luck. The bound that does not rely on luck: the network's
+    # floor (its tightest Newton run against the reference) plus the run's distance from that
+    # tightest run.
+    own = {}
+    for r in runs:
+        if r["solver"] == "newton" and r["steps"] == 4:
+            if r["network"] not in own or r["residual_pN"] < own[r["network"]]["residual_pN"]:
+                own[r["network"]] = r
+    for r in rows:
+        o = own.get(r["network"])
+        floor_e = rve_errors(o, ref) if o is not None and o["key"] != RVE_REFERENCE else None
+        se = rve_errors(r, o) if o is not None and o["key"] != r["key"] else (0, 0, 0, 0)
+        fe = floor_e[2] if floor_e else 0.0
+        r["err_bound"] = fe + (se[2] if se else float("nan"))
+    lines += ["", "Discretization floor of each network (its tightest Newton run against the "
+              "reference, largest relative diameter error at 50-200 pN):", ""]
+    for n, o in sorted(own.items(), key=lambda kv: kv[1]["vertices"]):
+        e = rve_errors(o, ref) if o["key"] != RVE_REFERENCE else (0, 0, 0, 0)
+        lines.append("- %s (%d vertices, Newton %g pN): axial %.2e, transverse %.2e" % (
+            n, o["vertices"], o["residual_pN"], e[0], e[1]))
+    lines += ["", "Cheapest run whose bound (network floor + distance from the network's "
+              "tightest run, 50-200 pN) is within each accuracy:", ""]
+    for target in (1e-2, 1e-3, 1e-4):
+        pick = next((r for r in rows if r["converged"] and r["err_bound"] <= target), None)
+        lines.append("- %g%%: %s" % (100 * target, "none measured" if pick is None else
+                                     "%s (%.2f s, bound %.2e, error %.2e)" % (
+                                         label(pick), pick["wall_s"], pick["err_bound"],
+                                         pick["err"])))
     for name, fr, key in (("at 50-200 pN", front, "err"), ("at 150-200 pN", front_high,
                                                              "err_high")):
         lines += ["", "Cheapest configuration on the Pareto front for each accuracy (largest "

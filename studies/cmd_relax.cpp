@@ -79,6 +79,12 @@ Action add_relax_command(CLI::App& app) {
     write_atomically(dir + "summary.json", [&](std::ostream& os) { os << j.dump(2) << '\n'; });
     std::cerr << r.solver << ": " << r.message << " after " << r.iterations << " iterations, "
               << r.wall_s << " s; wrote " << dir << "relaxed.ply, relaxed.vtp, summary.json\n";
+    if (j["self_intersecting"].get<bool>()) {
+      // Converged or not, a shape that passes through itself is no cell: say so, and exit 4.
+      std::cerr << "relax: the relaxed shape is not a cell: "
+                << j["self_intersection"].get<std::string>() << "\n";
+      return 4;
+    }
     return minimizers::converged(r.stop) ? 0 : 4;  // 4: ran, but did not converge
   };
 }

@@ -51,9 +51,13 @@ struct State {
   double area = 0, volume = 0;
   bool stability_known = false;
   Eigen::VectorXd eigenvalues;
-  Eigen::VectorXd lowest_mode;  // eigenvector of the lowest eigenvalue, if known
+  Eigen::VectorXd lowest_mode;    // eigenvector of the lowest eigenvalue, if known
+  std::string self_intersection;  // "" unless the shape passes through itself
   bool converged() const { return minimizers::converged(report.stop); }
   bool unstable() const { return stability_known && eigenvalues.size() && eigenvalues[0] < 0; }
+  // A state that can be an answer: converged, not unstable, and a cell. A shape that passes
+  // through itself can be a minimum of Eq. 1, which has no self-contact term, but is no cell.
+  bool usable() const { return converged() && !unstable() && self_intersection.empty(); }
 };
 
 // The shape's side view: the section through the centroid containing the shortest principal
@@ -125,6 +129,10 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
     s.area = mesh::total_area(topo, s.x), s.volume = mesh::enclosed_volume(topo, s.x);
     s.metrics = shape_metrics(topo, s.x);
     s.shape = classify_shape(s.metrics);
+    s.self_intersection = studies::self_intersection(topo, s.x);
+    if (!s.self_intersection.empty())
+      say(progress, "deflate: %s: the shape is not a cell: %s\n", branch.c_str(),
+          s.self_intersection.c_str());
     if (ds.stability && s.terms.feasible) {
       const minimizers::EnergyProblem problem(energy);
       try {
@@ -167,7 +175,9 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
                         {"max_thickness_um", s.metrics.thickness_um},
                         {"center_thickness_um", s.metrics.center_thickness_um},
                         {"dimple_asymmetry", s.metrics.dimple_asymmetry},
-                        {"converged", s.converged() || s.report.solver.empty()}};
+                        {"converged", s.converged() || s.report.solver.empty()},
+                        {"self_intersecting", !s.self_intersection.empty()}};
+    if (!s.self_intersection.empty()) j["self_intersection"] = s.self_intersection;
     if (!s.report.solver.empty()) j["solver"] = report_json(s.report);
     if (s.stability_known) {
       j["lowest_eigenvalues_pN_per_nm"] =
@@ -212,8 +222,7 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
       // The ground state: the lowest energy among the converged states that are minima.
       const State* ground = nullptr;
       for (const State& s : states)
-        if (s.converged() && !s.unstable() && (!ground || s.terms.total() < ground->terms.total()))
-          ground = &s;
+        if (s.usable() && (!ground || s.terms.total() < ground->terms.total())) ground = &s;
       nlohmann::json cj = {{"name", name},
                            {"k_bend_kBT", c.k_bend_kBT},
                            {"inplane_scale", c.inplane_scale},
@@ -230,9 +239,8 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
       // Both branches, where both exist: the lowest energy of each shape class.
       nlohmann::json by_shape = nlohmann::json::object();
       for (const State& s : states)
-        if (s.converged() && !s.unstable() &&
-            (!by_shape.contains(s.shape) ||
-             s.terms.total() < by_shape[s.shape]["energy_pN_nm"].get<double>()))
+        if (s.usable() && (!by_shape.contains(s.shape) ||
+                           s.terms.total() < by_shape[s.shape]["energy_pN_nm"].get<double>()))
           by_shape[s.shape] = {{"energy_pN_nm", s.terms.total()}, {"branch", s.branch}};
       cj["lowest_energy_by_shape"] = by_shape;
       if (by_shape.contains("discocyte") && by_shape.contains("stomatocyte"))
@@ -297,7 +305,7 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
   // can be compared where both are local minima.
   auto has = [&](size_t i, const std::string& shape) {
     for (const State& s : found[i])
-      if (s.shape == shape && s.converged() && !s.unstable()) return true;
+      if (s.shape == shape && s.usable()) return true;
     return false;
   };
   for (size_t i = 0; i < cases.size(); ++i)
@@ -310,8 +318,7 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
         if (j == i || cases[j].inplane_scale != cases[i].inplane_scale) continue;
         const double dist = std::abs(std::log(cases[j].k_bend_kBT / cases[i].k_bend_kBT));
         for (const State& s : found[j])
-          if (s.shape == shape && s.converged() && !s.unstable() && dist < best)
-            seed = &s, from = j, best = dist;
+          if (s.shape == shape && s.usable() && dist < best) seed = &s, from = j, best = dist;
       }
       if (!seed) continue;
       say(progress, "deflate: case %s: the %s branch, from %s\n", case_name(cases[i]).c_str(),

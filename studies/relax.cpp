@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "mesh/error.hpp"
+#include "mesh/self_intersection.hpp"
 #include "minimizers/fire.hpp"
 #include "minimizers/lbfgs.hpp"
 #include "studies/report.hpp"
@@ -162,7 +163,19 @@ nlohmann::json relax_summary(const core::Energy& energy, const mesh::Points& x,
   j["diameter_um"] = m.diameter_um;
   j["thickness_um"] = m.thickness_um;
   j["center_thickness_um"] = m.center_thickness_um;
+  const std::string crossing = self_intersection(energy.topology(), x);
+  j["self_intersecting"] = !crossing.empty();
+  if (!crossing.empty()) j["self_intersection"] = crossing;
   return j;
+}
+
+std::string self_intersection(const mesh::Topology& topology, const mesh::Points& x) {
+  try {
+    mesh::check_self_intersections(x, topology.triangles(), "the shape");
+    return "";
+  } catch (const Error& e) {
+    return e.what();
+  }
 }
 
 }  // namespace erythro::studies

@@ -57,12 +57,19 @@ struct ShapeMetrics {
 };
 ShapeMetrics shape_metrics(const mesh::Topology& topology, const mesh::Points& x);
 
+// Whether the surface passes through itself: "" if not, else which triangles cross
+// (mesh/self_intersection.hpp). Eq. 1 has no self-contact term, so a minimizer can converge to a
+// shape that is a minimum of the energy and still no cell (a sphere deflated in one step to
+// reduced volume 0.5 does; bench/stress_study). O(T log T): 0.16 s at 40,962 vertices.
+std::string self_intersection(const mesh::Topology& topology, const mesh::Points& x);
+
 // {"solver", "stop_reason", "message", "iterations", "evaluations", "factorizations",
 //  "pcg_iterations", "wall_s", "time_s": {...}}
 nlohmann::json report_json(const minimizers::Report& r);
 
 // The `erythro relax` summary (docs/cli.md): the `erythro energy` report at x, the solver report,
-// "residual_rms_pN", "residual_max_pN" and the shape metrics.
+// "residual_rms_pN", "residual_max_pN", the shape metrics, and "self_intersecting" (with
+// "self_intersection", the crossing triangles, when true).
 nlohmann::json relax_summary(const core::Energy& energy, const mesh::Points& x,
                              const minimizers::Report& r);
 

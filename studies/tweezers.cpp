@@ -130,6 +130,12 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
                   r.iterations, r.wall_s, minimizers::to_string(r.stop));
     rows += line;
     nlohmann::json j = relax_summary(energy, x, r);
+    if (j["self_intersecting"].get<bool>()) {
+      // Not a cell shape (Eq. 1 does not see self-contact): the ramp does not count as converged.
+      out.converged = false;
+      std::fprintf(stderr, "%sF = %g pN: the shape is not a cell: %s\n", rs.label.c_str(), F,
+                   j["self_intersection"].get<std::string>().c_str());
+    }
     j.erase("parameters");
     j["step"] = k;
     j["force_pN"] = F;

@@ -1410,3 +1410,18 @@ TEST_F(Cli, StretchStopsOnSigtermAndResumesTwice) {
   EXPECT_EQ(read_text(out + "/tweezers.csv"), csv);
   EXPECT_EQ(json::parse(read_text(out + "/tweezers.json"))["resumed_steps"], kRampSteps + 1);
 }
+
+// A relaxation can converge to a shape that passes through itself (Eq. 1 has no self-contact
+// term): the sphere deflated in one step to reduced volume ~0.4. It is no cell, and the program
+// says so: exit 4, the crossing triangles named, summary.json's self_intersecting.
+TEST_F(Cli, RelaxToAShapeThroughItselfSaysItIsNoCell) {
+  make_level3("sphere.ply");
+  const Result r = run({"relax", file("sphere.ply"), "--out", file("out"), "--preset", "deflation",
+                        "--reference", "per_link", "--L0", "540", "--volume", "5.5e10", "--quiet"});
+  EXPECT_EQ(r.status, 4) << r.err;
+  EXPECT_NE(r.err.find("not a cell"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("intersect"), std::string::npos) << r.err;
+  const json s = json::parse(read_text(file("out/summary.json")));
+  EXPECT_EQ(s["stop_reason"], "residual");  // converged, and still no cell
+  EXPECT_TRUE(s["self_intersecting"].get<bool>());
+}
