@@ -13,6 +13,21 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(ERYTHRO_NATIVE "Use AVX2 and FMA (-march=x86-64-v3, any x86 CPU since 2013)" ON)
 option(ERYTHRO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ERYTHRO_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+option(ERYTHRO_FUZZ "Build only the libFuzzer targets of fuzz/ (clang; scripts/fuzz.sh)" OFF)
+
+# Sanitizers (scripts/sanitize.sh, CMakePresets.json "asan"): a list such as "address;undefined".
+# Used with CMAKE_BUILD_TYPE=RelWithDebInfo and NDEBUG removed, so asserts (and Eigen's bounds
+# checks) stay on while the code stays optimized (Eigen is unusably slow at -O0).
+set(ERYTHRO_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address;undefined")
+if(ERYTHRO_SANITIZE)
+  list(JOIN ERYTHRO_SANITIZE "," _erythro_sanitizers)
+  add_compile_options(-fsanitize=${_erythro_sanitizers} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${_erythro_sanitizers})
+  if("undefined" IN_LIST ERYTHRO_SANITIZE)
+    add_compile_options(-fno-sanitize-recover=undefined)
+    add_link_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -26,6 +41,15 @@ include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=x86-64-v3 ERYTHRO_HAS_X86_64_V3)
 if(ERYTHRO_NATIVE AND ERYTHRO_HAS_X86_64_V3)
   add_compile_options(-march=x86-64-v3)
+endif()
+
+# A fuzzing build (scripts/fuzz.sh) builds only the readers' libFuzzer targets, so it needs
+# only their dependencies (no CGAL, CHOLMOD or OpenMP under clang).
+if(ERYTHRO_FUZZ)
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+  find_package(tomlplusplus 3 REQUIRED)
+  add_subdirectory(fuzz)
+  return()
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Builds erythro with AddressSanitizer + UndefinedBehaviorSanitizer in ./build-asan and runs the
+# whole test suite under them: the "asan" presets of CMakePresets.json (-O2 -g with asserts on, no
+# benchmarks; ASAN_OPTIONS and UBSAN_OPTIONS for the build, which lists the tests
+# by running them, and for the tests). Any sanitizer report fails the run; tests that run the
+# `erythro` program run its sanitized build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+cmake --preset asan >/dev/null
+cmake --build --preset asan -j "${JOBS:-2}"
+ctest --preset asan -j "${JOBS:-2}" "$@"
