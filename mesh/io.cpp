@@ -148,7 +148,10 @@ Points to_points(const std::vector<double>& xyz) {
 }  // namespace
 
 FaceList read_off(const std::string& path) {
-  const std::string text = read_file(path);
+  return parse_off(read_file(path), path);
+}
+
+FaceList parse_off(std::string_view text, const std::string& path) {
   LineReader r(text, path, /*hash_comments=*/true);
   Tokens tok;
   if (!r.next(tok)) r.fail("file is empty (expected an OFF header)");
@@ -479,15 +482,17 @@ FaceList read_ply_body(Source& src, const PlyHeader& h) {
 }  // namespace
 
 FaceList read_ply(const std::string& path) {
-  const std::string text = read_file(path);
+  return parse_ply(read_file(path), path);
+}
+
+FaceList parse_ply(std::string_view text, const std::string& path) {
   LineReader r(text, path, /*hash_comments=*/false);
   const PlyHeader h = read_ply_header(r);
   if (h.format == PlyFormat::ascii) {
     AsciiSource src(r);
     return read_ply_body(src, h);
   }
-  BinarySource src(std::string_view(text).substr(r.offset()),
-                   h.format == PlyFormat::binary_big_endian, path);
+  BinarySource src(text.substr(r.offset()), h.format == PlyFormat::binary_big_endian, path);
   return read_ply_body(src, h);
 }
 

@@ -3,6 +3,7 @@
 // Every reader error names the file and, where it applies, the line; every writer is atomic
 // (temporary file + rename), so an interrupted run never leaves a half-written file.
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mesh/surface.hpp"
@@ -18,6 +19,9 @@ struct FaceList {
 // Readers parse and check syntax (counts, numbers, finite coordinates, triangles only).
 FaceList read_off(const std::string& path);
 FaceList read_ply(const std::string& path);  // ascii, binary_little_endian, binary_big_endian
+// The same readers on a file's bytes (`text`); `source` names it in messages (fuzz/ uses these).
+FaceList parse_off(std::string_view text, const std::string& source);
+FaceList parse_ply(std::string_view text, const std::string& source);
 // Chooses the reader by extension (.off, .ply), then validates with make_surface.
 Surface read_surface(const std::string& path);
 

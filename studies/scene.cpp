@@ -3,7 +3,9 @@
 #include <toml++/toml.h>
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <sstream>
 
 #include "mesh/error.hpp"
 
@@ -19,12 +21,21 @@ Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 
 Scene Scene::read(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw Error(path + ": no such scene file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open the scene file");
+  std::ostringstream text;
+  text << in.rdbuf();  // sets failbit on `text` for an empty file: an empty scene, not an error
+  if (in.bad()) throw Error(path + ": cannot read the scene file");
+  return parse(std::move(text).str(), path);
+}
+
+Scene Scene::parse(std::string_view text, const std::string& path) {
   Scene s;
   s.impl_ = std::make_unique<Impl>();
   s.path_ = path;
-  if (!std::filesystem::is_regular_file(path)) throw Error(path + ": no such scene file");
   try {
-    s.impl_->table = toml::parse_file(path);
+    s.impl_->table = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     throw Error(path + ":" + std::to_string(e.source().begin.line) + ":" +
                 std::to_string(e.source().begin.column) + ": " + std::string(e.description()));

@@ -12,6 +12,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace erythro::studies {
@@ -24,6 +25,8 @@ class Scene {
   Scene& operator=(Scene&&) noexcept;
   // Parses `path`; a syntax error throws erythro::Error "path:line:column: ...".
   static Scene read(const std::string& path);
+  // The same on a file's bytes (`text`); `path` names it in messages and resolves file keys.
+  static Scene parse(std::string_view text, const std::string& path);
 
   bool empty() const { return path_.empty(); }
   const std::string& path() const { return path_; }
