@@ -1,0 +1,16 @@
+// libFuzzer target: the OFF reader and the topology checks of read_surface on arbitrary bytes.
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "fuzz/fuzz.hpp"
+#include "mesh/io.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  erythro::fuzz::expect_clean([&] {
+    erythro::mesh::FaceList f = erythro::mesh::parse_off(text, "fuzz.off");
+    erythro::mesh::make_surface(std::move(f.x), std::move(f.triangles), "fuzz.off");
+  });
+  return 0;
+}

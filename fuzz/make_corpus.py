@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Writes the seed corpora of fuzz/corpus/ (small valid inputs; rerun to regenerate).
+
+off/ and ply/: the octahedron and the icosahedron (12 vertices) and its first subdivision on the
+unit sphere (42 vertices), in OFF and in PLY ascii, binary little- and big-endian, one PLY with
+extra properties, aliases, lists to skip and an extra element. scene/: studies/scenes/*.toml.
+"""
+import math, pathlib, shutil, struct
+
+here = pathlib.Path(__file__).resolve().parent
+root = here.parent
+
+def octahedron():
+    x = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+    f = [(0, 2, 4), (1, 4, 2), (0, 4, 3), (1, 3, 4), (0, 5, 2), (1, 2, 5), (0, 3, 5), (1, 5, 3)]
+    return x, f
+
+def icosahedron(level):
+    t = (1 + 5 ** 0.5) / 2
+    x = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
+         (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
+    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
+         (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
+         (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    x = [tuple(c / math.sqrt(sum(d * d for d in p)) for c in p) for p in x]
+    for _ in range(level):
+        mid, g = {}, []
+        def m(a, b):
+            k = (min(a, b), max(a, b))
+            if k not in mid:
+                p = [(x[a][i] + x[b][i]) / 2 for i in range(3)]
+                n = math.sqrt(sum(c * c for c in p))
+                x.append(tuple(round(c / n, 6) for c in p))
+                mid[k] = len(x) - 1
+            return mid[k]
+        for a, b, c in f:
+            ab, bc, ca = m(a, b), m(b, c), m(c, a)
+            g += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+        f = g
+    return [tuple(round(c, 6) for c in p) for p in x], f
+
+def off(x, f):
+    s = "OFF\n# seed\n%d %d %d\n" % (len(x), len(f), len(f) * 3 // 2)
+    s += "".join("%r %r %r\n" % p for p in x)
+    s += "".join("3 %d %d %d\n" % t for t in f)
+    return s.encode()
+
+def ply_header(fmt, nv, nf):
+    return ("ply\nformat %s 1.0\ncomment seed\nelement vertex %d\nproperty float x\n"
+            "property float y\nproperty float z\nelement face %d\n"
+            "property list uchar int vertex_indices\nend_header\n" % (fmt, nv, nf)).encode()
+
+def ply_ascii(x, f):
+    return ply_header("ascii", len(x), len(f)) + "".join(
+        "%r %r %r\n" % p for p in x).encode() + "".join("3 %d %d %d\n" % t for t in f).encode()
+
+def ply_binary(x, f, order):
+    s = ply_header("binary_little_endian" if order == "<" else "binary_big_endian", len(x), len(f))
+    for p in x: s += struct.pack(order + "3f", *p)
+    for t in f: s += struct.pack(order + "B3i", 3, *t)
+    return s
+
+def ply_extras(x, f):
+    s = ("ply\nformat binary_big_endian 1.0\nobj_info seed\nelement vertex %d\n"
+         "property int8 a\nproperty double x\nproperty float64 y\nproperty float32 z\n"
+         "property list uint8 short n\nelement material 1\nproperty uint32 kind\n"
+         "element face %d\nproperty list uint16 uint32 vertex_index\nproperty ushort label\n"
+         "end_header\n" % (len(x), len(f))).encode()
+    for p in x: s += struct.pack(">b2dfBhh", -1, p[0], p[1], p[2], 2, 7, -7)
+    s += struct.pack(">I", 4000000000)
+    for t in f: s += struct.pack(">H3IH", 3, *t, 60000)
+    return s
+
+def main():
+    for d in ("off", "ply", "scene"):
+        shutil.rmtree(here / "corpus" / d, ignore_errors=True)
+        (here / "corpus" / d).mkdir(parents=True)
+    meshes = {"octahedron": octahedron(), "icosahedron": icosahedron(0), "icosphere1": icosahedron(1)}
+    for name, (x, f) in meshes.items():
+        (here / "corpus/off" / (name + ".off")).write_bytes(off(x, f))
+        (here / "corpus/ply" / (name + "_ascii.ply")).write_bytes(ply_ascii(x, f))
+        (here / "corpus/ply" / (name + "_le.ply")).write_bytes(ply_binary(x, f, "<"))
+        (here / "corpus/ply" / (name + "_be.ply")).write_bytes(ply_binary(x, f, ">"))
+    (here / "corpus/ply/octahedron_extras.ply").write_bytes(ply_extras(*octahedron()))
+    for scene in sorted((root / "studies/scenes").glob("*.toml")):
+        shutil.copy(scene, here / "corpus/scene" / scene.name)
+
+main()
