@@ -3,7 +3,8 @@
 
 off/ and ply/: the octahedron and the icosahedron (12 vertices) and its first subdivision on the
 unit sphere (42 vertices), in OFF and in PLY ascii, binary little- and big-endian, one PLY with
-extra properties, aliases, lists to skip and an extra element. scene/: studies/scenes/*.toml.
+extra properties, aliases, lists to skip and an extra element, and regression inputs of bugs
+the fuzzers or their set-up found. scene/: studies/scenes/*.toml.
 """
 import math, pathlib, shutil, struct
 
@@ -82,6 +83,10 @@ def main():
         (here / "corpus/ply" / (name + "_le.ply")).write_bytes(ply_binary(x, f, "<"))
         (here / "corpus/ply" / (name + "_be.ply")).write_bytes(ply_binary(x, f, ">"))
     (here / "corpus/ply/octahedron_extras.ply").write_bytes(ply_extras(*octahedron()))
+    # Regression inputs (docs/validation.md, "Sanitizers and fuzzing"): once a hang.
+    (here / "corpus/ply/regression_element_without_properties.ply").write_bytes(
+        b"ply\nformat binary_little_endian 1.0\nelement junk 1000000000000000000\n"
+        + ply_header("binary_little_endian", 4, 4)[len(b"ply\nformat binary_little_endian 1.0\n"):])
     for scene in sorted((root / "studies/scenes").glob("*.toml")):
         shutil.copy(scene, here / "corpus/scene" / scene.name)
 

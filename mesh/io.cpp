@@ -86,9 +86,11 @@ class LineReader {
     return false;
   }
   size_t offset() const { return pos_; }  // bytes consumed, i.e. where the next line starts
-  [[noreturn]] void fail(const std::string& what) const {
-    throw Error(file_ + ":" + str(std::max(line_, 1)) + ": " + what);
+  [[noreturn]] void fail(const std::string& what) const { fail_at(line_, what); }
+  [[noreturn]] void fail_at(int line, const std::string& what) const {
+    throw Error(file_ + ":" + str(std::max(line, 1)) + ": " + what);
   }
+  int line() const { return line_; }  // of the last line returned by next()
 
  private:
   std::string_view text_;
@@ -234,7 +236,15 @@ struct PlyElement {
   std::string name;
   long long count;
   std::vector<PlyProperty> properties;
+  int line = 0;  // of its 'element' line
 };
+
+// An element without properties takes no bytes in binary and no line in ascii: its count could
+// not be checked against the data (and a huge one would loop for nothing).
+void check_has_properties(const LineReader& r, const PlyElement& e) {
+  if (e.count > 0 && e.properties.empty())
+    r.fail_at(e.line, "element " + quote(e.name) + " has no properties");
+}
 
 enum class PlyFormat { ascii, binary_little_endian, binary_big_endian };
 
@@ -254,7 +264,10 @@ PlyHeader read_ply_header(LineReader& r) {
     if (!r.next(tok)) r.fail("the header ends without 'end_header'");
     const std::string_view key = tok[0];
     if (key == "comment" || key == "obj_info") continue;
-    if (key == "end_header" && tok.size() == 1) break;
+    if (key == "end_header" && tok.size() == 1) {
+      if (!h.elements.empty()) check_has_properties(r, h.elements.back());
+      break;
+    }
     if (key == "format") {
       if (have_format) r.fail("a second 'format' line");
       if (tok.size() != 3) r.fail("expected 'format <type> 1.0'");
@@ -272,7 +285,8 @@ PlyHeader read_ply_header(LineReader& r) {
     } else if (key == "element") {
       if (!have_format) r.fail("'element' before the 'format' line");
       if (tok.size() != 3) r.fail("expected 'element <name> <count>'");
-      PlyElement e{str(tok[1]), parse_integer(r, tok[2], "element count"), {}};
+      if (!h.elements.empty()) check_has_properties(r, h.elements.back());
+      PlyElement e{str(tok[1]), parse_integer(r, tok[2], "element count"), {}, r.line()};
       if (e.count < 0) r.fail("element count " + str(e.count) + " is negative");
       for (const auto& other : h.elements)
         if (other.name == e.name) r.fail("a second element " + quote(e.name));

@@ -466,6 +466,22 @@ TEST_F(MeshIo, BadPlyHeader) {
               HasSubstr("no 'vertex' element with properties x, y and z"));
 }
 
+// Found by review while fuzzing (fuzz/): a binary PLY with a property-less element of count
+// 1e18 made the reader loop over elements that take no bytes, for ever.
+TEST_F(MeshIo, PlyElementWithoutProperties) {
+  for (const char* format : {"ascii", "binary_little_endian"}) {
+    std::string text = ply_header(std::string("format ") + format + " 1.0");
+    text.insert(text.find("element vertex"), "element junk 1000000000000000000\n");
+    const std::string p = write(std::string(format) + ".ply", text);
+    EXPECT_EQ(error_of([&] { read_ply(p); }), p + ":3: element 'junk' has no properties");
+  }
+  // Declared with no instances, it is harmless and read as before.
+  std::string text = ply_header("format ascii 1.0") + "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+  text.insert(text.find("end_header"), "element nothing 0\n");
+  for (const char* f : {"3 0 2 1\n", "3 0 1 3\n", "3 0 3 2\n", "3 1 2 3\n"}) text += f;
+  EXPECT_EQ(read_ply(write("empty.ply", text)).triangles.size(), 4u);
+}
+
 TEST_F(MeshIo, BadAsciiPlyBody) {
   const std::string header = ply_header("format ascii 1.0");
   const std::string a = write("a.ply", header + "0 0 0\n1 0 0\n0 1\n");
