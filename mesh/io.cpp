@@ -87,9 +87,11 @@ class LineReader {
     return false;
   }
   size_t offset() const { return pos_; }  // bytes consumed, i.e. where the next line starts
-  [[noreturn]] void fail(const std::string& what) const {
-    throw Error(file_ + ":" + str(std::max(line_, 1)) + ": " + what);
+  [[noreturn]] void fail(const std::string& what) const { fail_at(line_, what); }
+  [[noreturn]] void fail_at(int line, const std::string& what) const {
+    throw Error(file_ + ":" + str(std::max(line, 1)) + ": " + what);
   }
+  int line() const { return line_; }  // of the last line returned by next()
 
  private:
   std::string_view text_;
@@ -149,7 +151,10 @@ Points to_points(const std::vector<double>& xyz) {
 }  // namespace
 
 FaceList read_off(const std::string& path) {
-  const std::string text = read_file(path);
+  return parse_off(read_file(path), path);
+}
+
+FaceList parse_off(std::string_view text, const std::string& path) {
   LineReader r(text, path, /*hash_comments=*/true);
   Tokens tok;
   if (!r.next(tok)) r.fail("file is empty (expected an OFF header)");
@@ -232,7 +237,15 @@ struct PlyElement {
   std::string name;
   long long count;
   std::vector<PlyProperty> properties;
+  int line = 0;  // of its 'element' line
 };
+
+// An element without properties takes no bytes in binary and no line in ascii: its count could
+// not be checked against the data (and a huge one would loop for nothing).
+void check_has_properties(const LineReader& r, const PlyElement& e) {
+  if (e.count > 0 && e.properties.empty())
+    r.fail_at(e.line, "element " + quote(e.name) + " has no properties");
+}
 
 enum class PlyFormat { ascii, binary_little_endian, binary_big_endian };
 
@@ -252,7 +265,10 @@ PlyHeader read_ply_header(LineReader& r) {
     if (!r.next(tok)) r.fail("the header ends without 'end_header'");
     const std::string_view key = tok[0];
     if (key == "comment" || key == "obj_info") continue;
-    if (key == "end_header" && tok.size() == 1) break;
+    if (key == "end_header" && tok.size() == 1) {
+      if (!h.elements.empty()) check_has_properties(r, h.elements.back());
+      break;
+    }
     if (key == "format") {
       if (have_format) r.fail("a second 'format' line");
       if (tok.size() != 3) r.fail("expected 'format <type> 1.0'");
@@ -270,7 +286,8 @@ PlyHeader read_ply_header(LineReader& r) {
     } else if (key == "element") {
       if (!have_format) r.fail("'element' before the 'format' line");
       if (tok.size() != 3) r.fail("expected 'element <name> <count>'");
-      PlyElement e{str(tok[1]), parse_integer(r, tok[2], "element count"), {}};
+      if (!h.elements.empty()) check_has_properties(r, h.elements.back());
+      PlyElement e{str(tok[1]), parse_integer(r, tok[2], "element count"), {}, r.line()};
       if (e.count < 0) r.fail("element count " + str(e.count) + " is negative");
       for (const auto& other : h.elements)
         if (other.name == e.name) r.fail("a second element " + quote(e.name));
@@ -480,15 +497,17 @@ FaceList read_ply_body(Source& src, const PlyHeader& h) {
 }  // namespace
 
 FaceList read_ply(const std::string& path) {
-  const std::string text = read_file(path);
+  return parse_ply(read_file(path), path);
+}
+
+FaceList parse_ply(std::string_view text, const std::string& path) {
   LineReader r(text, path, /*hash_comments=*/false);
   const PlyHeader h = read_ply_header(r);
   if (h.format == PlyFormat::ascii) {
     AsciiSource src(r);
     return read_ply_body(src, h);
   }
-  BinarySource src(std::string_view(text).substr(r.offset()),
-                   h.format == PlyFormat::binary_big_endian, path);
+  BinarySource src(text.substr(r.offset()), h.format == PlyFormat::binary_big_endian, path);
   return read_ply_body(src, h);
 }
 

@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <sstream>
 
 #include "mesh/error.hpp"
 
@@ -21,12 +24,41 @@ Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 
 Scene Scene::read(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw Error(path + ": no such scene file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open the scene file");
+  std::ostringstream text;
+  text << in.rdbuf();  // sets failbit on `text` for an empty file: an empty scene, not an error
+  if (in.bad()) throw Error(path + ": cannot read the scene file");
+  return parse(std::move(text).str(), path);
+}
+
+Scene Scene::parse(std::string_view text, const std::string& path) {
   Scene s;
   s.impl_ = std::make_unique<Impl>();
   s.path_ = path;
-  if (!std::filesystem::is_regular_file(path)) throw Error(path + ": no such scene file");
+  // Scene files are ASCII. toml++ 3.3.0 (Debian 12) classifies some non-ASCII code points where
+  // whitespace may stand (e.g. U+00A7, U+FEFD) by reaching __builtin_unreachable(): undefined
+  // behaviour, found by fuzz/fuzz_scene.cpp (upstream marzer/tomlplusplus issues 190 and 295,
+  // fixed after 3.3.0). So such bytes are refused here, with their line and column.
+  size_t line = 1, column = 1;
+  for (const char c : text) {
+    if (static_cast<unsigned char>(c) >= 0x80) {
+      char byte[8];
+      std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(c));
+      throw Error(path + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                  ": a non-ASCII character (byte " + byte +
+                  "): scene files are plain ASCII, comments included");
+    }
+    if (c == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
   try {
-    s.impl_->table = toml::parse_file(path);
+    s.impl_->table = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     throw Error(path + ":" + std::to_string(e.source().begin.line) + ":" +
                 std::to_string(e.source().begin.column) + ": " + std::string(e.description()));

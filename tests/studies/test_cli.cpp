@@ -896,6 +896,10 @@ TEST_F(Cli, SceneErrorsNameTheFileAndLine) {
        "parameters.bending must be \"eq4\" or \"eq15\""},
       {"study = \"stretch\"\n[network]\nshape = \"cube\"\n", "network.shape must be"},
       {"study = \"stretch\"\n[stretch]\nexperiment = \"missing.csv\"\n", "missing.csv"},
+      // Non-ASCII bytes are refused before toml++ 3.3.0 sees them (it has undefined behaviour on
+      // some, found by fuzz/fuzz_scene.cpp): here U+00A7 where whitespace may stand.
+      {"study = \"stretch\"\n[stretch]\nsteps =\xc2\xa7 3\n",
+       "bad.toml:3:8: a non-ASCII character (byte 0xC2)"},
   };
   for (const Case& c : cases) {
     const Result r =
