@@ -44,10 +44,12 @@ if(ERYTHRO_NATIVE AND ERYTHRO_HAS_X86_64_V3)
 endif()
 
 # A fuzzing build (scripts/fuzz.sh) builds only the readers' libFuzzer targets, so it needs
-# only their dependencies (no CGAL, CHOLMOD or OpenMP under clang).
+# only their dependencies (CGAL for the self-intersection check; no CHOLMOD or OpenMP under
+# clang).
 if(ERYTHRO_FUZZ)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
   find_package(tomlplusplus 3 REQUIRED)
+  find_package(CGAL REQUIRED)
   add_subdirectory(fuzz)
   return()
 endif()

@@ -1,8 +1,9 @@
 # libFuzzer targets for the readers of user input (scripts/fuzz.sh builds and runs them):
-#   fuzz_off    mesh::parse_off + make_surface    (corpus/off)
-#   fuzz_ply    mesh::parse_ply + make_surface    (corpus/ply: ascii and both binary encodings)
+#   fuzz_off    mesh::parse_off + validated_surface (corpus/off)
+#   fuzz_ply    mesh::parse_ply + validated_surface (corpus/ply: ascii and both binary encodings)
 #   fuzz_scene  studies::Scene::parse + lookups   (corpus/scene)
-# Each links only the translation units its reader needs: no CGAL, no solvers. An erythro::Error
+# Each links only the translation units its reader needs (the mesh readers: CGAL's
+# self-intersection check in closest_point.cpp; no solvers). An erythro::Error
 # is the correct outcome for bad input; anything else (crash, sanitizer report, hang, another
 # exception type, escaping as an uncaught exception) is a finding.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -25,8 +26,10 @@ add_library(fuzz_mesh_io OBJECT
   ${PROJECT_SOURCE_DIR}/mesh/io.cpp
   ${PROJECT_SOURCE_DIR}/mesh/surface.cpp
   ${PROJECT_SOURCE_DIR}/mesh/atomic_file.cpp
-  ${PROJECT_SOURCE_DIR}/mesh/network_stats.cpp)
+  ${PROJECT_SOURCE_DIR}/mesh/network_stats.cpp
+  ${PROJECT_SOURCE_DIR}/mesh/closest_point.cpp)
 erythro_fuzz_flags(fuzz_mesh_io)
+target_link_libraries(fuzz_mesh_io PRIVATE CGAL::CGAL)
 
 add_executable(fuzz_off fuzz_off.cpp $<TARGET_OBJECTS:fuzz_mesh_io>)
 add_executable(fuzz_ply fuzz_ply.cpp $<TARGET_OBJECTS:fuzz_mesh_io>)
@@ -34,6 +37,8 @@ add_executable(fuzz_scene fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/studies/scene.cpp
 foreach(target fuzz_off fuzz_ply fuzz_scene)
   erythro_fuzz_flags(${target})
 endforeach()
+target_link_libraries(fuzz_off PRIVATE CGAL::CGAL)
+target_link_libraries(fuzz_ply PRIVATE CGAL::CGAL)
 # toml++ header-only here (Debian's package otherwise links its prebuilt libtomlplusplus.so), so
 # the TOML parser itself is instrumented: coverage guides the fuzzer through it, ASan checks it
 # (its headers are in /usr/include, found without an include directory).

@@ -1,4 +1,5 @@
-// libFuzzer target: the OFF reader and the topology checks of read_surface on arbitrary bytes.
+// libFuzzer target: what read_surface does with an OFF file (the reader, the topology checks and
+// the self-intersection check), on arbitrary bytes.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -10,7 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   erythro::fuzz::expect_clean([&] {
     erythro::mesh::FaceList f = erythro::mesh::parse_off(text, "fuzz.off");
-    erythro::mesh::make_surface(std::move(f.x), std::move(f.triangles), "fuzz.off");
+    erythro::mesh::validated_surface(std::move(f), "fuzz.off");
   });
   return 0;
 }

@@ -520,11 +520,15 @@ Surface read_surface(const std::string& path) {
     f = read_ply(path);
   else
     throw Error(path + ": unknown mesh format " + quote(ext) + " (expected .off or .ply)");
+  return validated_surface(std::move(f), path);
+}
+
+Surface validated_surface(FaceList f, const std::string& source) {
   // The file's face order, for the messages of the self-intersection check (make_surface sorts
   // the triangles).
   const std::vector<Triangle> file_order = f.triangles;
-  Surface s = make_surface(std::move(f.x), std::move(f.triangles), path);
-  check_self_intersections(s.x, file_order, path);
+  Surface s = make_surface(std::move(f.x), std::move(f.triangles), source);
+  check_self_intersections(s.x, file_order, source);
   return s;
 }
 

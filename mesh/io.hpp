@@ -22,8 +22,11 @@ FaceList read_ply(const std::string& path);  // ascii, binary_little_endian, bin
 // The same readers on a file's bytes (`text`); `source` names it in messages (fuzz/ uses these).
 FaceList parse_off(std::string_view text, const std::string& source);
 FaceList parse_ply(std::string_view text, const std::string& source);
-// Chooses the reader by extension (.off, .ply), then validates with make_surface and
-// check_self_intersections (mesh/self_intersection.hpp).
+// What read_surface does after parsing: make_surface, then check_self_intersections
+// (mesh/self_intersection.hpp) with the triangles in the file's order, so that its message
+// names the file's faces. `source` names the file in messages (fuzz/ uses this too).
+Surface validated_surface(FaceList faces, const std::string& source);
+// Chooses the reader by extension (.off, .ply), then validated_surface.
 Surface read_surface(const std::string& path);
 
 void write_off(const std::string& path, const Surface& surface);

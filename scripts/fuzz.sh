@@ -9,7 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 
-packages=(clang libclang-rt-14-dev cmake ninja-build libeigen3-dev libtomlplusplus-dev)
+packages=(clang libclang-rt-14-dev cmake ninja-build libeigen3-dev libtomlplusplus-dev
+          libcgal-dev libgmp-dev libmpfr-dev libboost-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
