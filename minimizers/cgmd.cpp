@@ -276,17 +276,7 @@ Report damped_cgmd(const Problem& problem, Eigen::VectorXd& x, const DampedCgmdO
   double e = problem.value(x, &g);
   ++r.evaluations;
   auto finish = [&](StopReason why, const std::string& message) {
-    r.stop = why;
-    r.message = message;
-    r.energy = e;
-    if (std::isfinite(e)) {
-      const Residual res = residual(g);
-      r.residual_rms_pN = res.rms;
-      r.residual_max_pN = res.max;
-    }
-    r.wall_s = since();
-    r.time.evaluation = r.wall_s;
-    return r;
+    return finish_run(r, why, message, e, g, since());
   };
   if (!std::isfinite(e))
     return finish(StopReason::infeasible_start,

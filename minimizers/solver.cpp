@@ -1,5 +1,9 @@
 #include "minimizers/solver.hpp"
 
+#include <cmath>
+
+#include "minimizers/problem.hpp"
+
 namespace erythro::minimizers {
 
 const char* to_string(StopReason r) {
@@ -20,6 +24,21 @@ const char* to_string(StopReason r) {
       return "solver_failure";
   }
   return "?";
+}
+
+Report finish_run(Report r, StopReason why, std::string message, double energy,
+                  const Eigen::VectorXd& g, double wall_s) {
+  r.stop = why;
+  r.message = std::move(message);
+  r.energy = energy;
+  if (std::isfinite(energy)) {
+    const Residual res = residual(g);
+    r.residual_rms_pN = res.rms;
+    r.residual_max_pN = res.max;
+  }
+  r.wall_s = wall_s;
+  r.time.evaluation = wall_s;
+  return r;
 }
 
 }  // namespace erythro::minimizers

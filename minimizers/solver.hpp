@@ -1,5 +1,6 @@
 #pragma once
 // What the minimizers share: when to stop, and the report every run ends with.
+#include <Eigen/Core>
 #include <functional>
 #include <limits>
 #include <string>
@@ -45,6 +46,11 @@ struct Report {
   double energy = 0, residual_rms_pN = 0, residual_max_pN = 0, wall_s = 0;
   Timings time;
 };
+
+// The end of a first-order run (FIRE, damped CGMD): why it stopped, in words, the energy and,
+// where it is finite, the residual of the gradient g, and the wall time (all evaluation).
+Report finish_run(Report r, StopReason why, std::string message, double energy,
+                  const Eigen::VectorXd& g, double wall_s);
 
 // Called after each iteration (for progress output).
 struct Progress {
