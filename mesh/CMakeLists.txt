@@ -1,9 +1,11 @@
 # erythro::mesh: topology and geometry of closed triangulated surfaces. CGAL is confined to
-# delaunay.cpp and closest_point.cpp (it is slow to compile).
+# delaunay.cpp, closest_point.cpp and cgal_io.cpp (it is slow to compile).
 add_library(erythro_mesh
   surface.cpp
   atomic_file.cpp
   io.cpp
+  cgal_io.cpp
+  vtk_io.cpp
   network_stats.cpp
   generators.cpp
   liquid.cpp

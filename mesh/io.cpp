@@ -16,102 +16,22 @@
 #include <string_view>
 
 #include "mesh/atomic_file.hpp"
+#include "mesh/io_text.hpp"
 #include "mesh/network_stats.hpp"
 #include "mesh/self_intersection.hpp"
 
 namespace erythro::mesh {
 namespace {
 
-using Tokens = std::vector<std::string_view>;
-
-std::string str(std::string_view s) {
-  return std::string(s);
-}
-template <class T>
-std::string str(T v) {
-  return std::to_string(v);
-}
-// 'text' for messages (appending, not "'" + s: GCC 12 warns falsely on that with -O2).
-std::string quote(std::string_view s) {
-  std::string q(1, '\'');
-  q.append(s);
-  q += '\'';
-  return q;
-}
-
-// The whole file at once: meshes are at most a few MB, and one buffer lets the PLY reader
-// switch from its text header to binary data without a second stream.
-std::string read_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw Error("cannot open " + path + ": is a directory");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("cannot open " + path + ": " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();  // sets failbit on `text` for an empty file, which is not an error here
-  if (in.bad()) throw Error("cannot read " + path + ": " + std::strerror(errno));
-  return std::move(text).str();
-}
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
-// Splits a text into lines of whitespace-separated tokens, skipping blank lines, and remembers
-// the 1-based line number so every syntax error can say where it is.
-class LineReader {
- public:
-  LineReader(std::string_view text, std::string file, bool hash_comments)
-      : text_(text), file_(std::move(file)), hash_comments_(hash_comments) {}
-
-  // The tokens of the next non-blank line; false at the end of the text.
-  bool next(Tokens& tokens) {
-    tokens.clear();
-    while (pos_ < text_.size()) {
-      const size_t end = std::min(text_.find('\n', pos_), text_.size());
-      std::string_view line = text_.substr(pos_, end - pos_);
-      pos_ = std::min(end + 1, text_.size());
-      ++line_;
-      if (hash_comments_) line = line.substr(0, line.find('#'));
-      constexpr std::string_view space = " \t\r\v\f";  // \r: files written on Windows
-      for (size_t b = line.find_first_not_of(space); b != std::string_view::npos;) {
-        const size_t e = std::min(line.find_first_of(space, b), line.size());
-        tokens.push_back(line.substr(b, e - b));
-        b = line.find_first_not_of(space, e);
-      }
-      if (!tokens.empty()) return true;
-    }
-    return false;
-  }
-  size_t offset() const { return pos_; }  // bytes consumed, i.e. where the next line starts
-  [[noreturn]] void fail(const std::string& what) const { fail_at(line_, what); }
-  [[noreturn]] void fail_at(int line, const std::string& what) const {
-    throw Error(file_ + ":" + str(std::max(line, 1)) + ": " + what);
-  }
-  int line() const { return line_; }  // of the last line returned by next()
-
- private:
-  std::string_view text_;
-  std::string file_;
-  bool hash_comments_;
-  size_t pos_ = 0;
-  int line_ = 0;
-};
-
-enum class Parsed { ok, invalid, out_of_range };
-
-// All of `s` as a T (integer or double): "1.5abc" is invalid, unlike with strtod or streams.
-// from_chars is locale-independent; it rejects a leading '+', which printf("%+g") writes.
-template <class T>
-Parsed parse_number(std::string_view s, T& value) {
-  if (s.size() > 1 && s[0] == '+' && s[1] != '-' && s[1] != '+') s.remove_prefix(1);
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-  if (ec == std::errc::result_out_of_range) return Parsed::out_of_range;
-  return ec == std::errc() && end == s.data() + s.size() ? Parsed::ok : Parsed::invalid;
-}
+using detail::LineReader;
+using detail::lower_extension;
+using detail::parse_number;
+using detail::Parsed;
+using detail::quote;
+using detail::read_file;
+using detail::str;
+using detail::to_points;
+using detail::Tokens;
 
 double parse_coordinate(const LineReader& r, std::string_view tok) {
   double v = 0;
@@ -142,10 +62,6 @@ int checked_index(const Context& c, long long i, int num_vertices) {
     c.fail("vertex index " + str(i) + " is out of range (there are " + str(num_vertices) +
            " vertices, numbered from 0)");
   return static_cast<int>(i);
-}
-
-Points to_points(const std::vector<double>& xyz) {
-  return Eigen::Map<const Points>(xyz.data(), 3, static_cast<Eigen::Index>(xyz.size() / 3));
 }
 
 }  // namespace
@@ -511,16 +427,20 @@ FaceList parse_ply(std::string_view text, const std::string& path) {
   return read_ply_body(src, h);
 }
 
-Surface read_surface(const std::string& path) {
+FaceList read_face_list(const std::string& path) {
   const std::string ext = lower_extension(path);
-  FaceList f;
-  if (ext == ".off")
-    f = read_off(path);
-  else if (ext == ".ply")
-    f = read_ply(path);
-  else
-    throw Error(path + ": unknown mesh format " + quote(ext) + " (expected .off or .ply)");
-  return validated_surface(std::move(f), path);
+  if (ext == ".off") return read_off(path);
+  if (ext == ".ply") return read_ply(path);
+  if (ext == ".obj") return read_obj(path);
+  if (ext == ".stl") return read_stl(path);
+  if (ext == ".vtk") return read_vtk(path);
+  if (ext == ".vtp") return read_vtp(path);
+  throw Error(path + ": unknown mesh format " + quote(ext) +
+              " (expected .off, .ply, .obj, .stl, .vtk or .vtp)");
+}
+
+Surface read_surface(const std::string& path) {
+  return validated_surface(read_face_list(path), path);
 }
 
 Surface validated_surface(FaceList f, const std::string& source) {
@@ -738,16 +658,75 @@ void write_ply(const std::string& path, const Surface& surface) {
       /*binary=*/true);
 }
 
+void write_obj(const std::string& path, const Surface& surface) {
+  check_writable(path, surface);
+  write_atomically(path, [&](std::ostream& os) {
+    os << "# written by erythro: " << surface.topology.num_vertices() << " vertices, "
+       << surface.topology.num_triangles() << " triangles (nm)\n";
+    for (int v = 0; v < surface.topology.num_vertices(); ++v) {
+      os << "v ";
+      put(os, Eigen::Vector3d(surface.x.col(v)));
+      os << '\n';
+    }
+    for (const Triangle& t : surface.topology.triangles())
+      os << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';  // OBJ counts from 1
+  });
+}
+
+void write_stl(const std::string& path, const Surface& surface) {
+  check_writable(path, surface);
+  write_atomically(path, [&](std::ostream& os) {
+    os << "solid erythro\n";
+    for (const Triangle& t : surface.topology.triangles()) {
+      const Eigen::Vector3d a = surface.x.col(t[0]), b = surface.x.col(t[1]),
+                            c = surface.x.col(t[2]);
+      os << "facet normal ";
+      put(os, Eigen::Vector3d((b - a).cross(c - a).normalized()));
+      os << "\nouter loop\n";
+      for (const Eigen::Vector3d& p : {a, b, c}) {
+        os << "vertex ";
+        put(os, p);
+        os << '\n';
+      }
+      os << "endloop\nendfacet\n";
+    }
+    os << "endsolid erythro\n";
+  });
+}
+
+void write_vtk(const std::string& path, const Surface& surface) {
+  check_writable(path, surface);
+  write_atomically(path, [&](std::ostream& os) {
+    const Topology& top = surface.topology;
+    os << "# vtk DataFile Version 4.2\nwritten by erythro (nm)\nASCII\nDATASET POLYDATA\n"
+       << "POINTS " << top.num_vertices() << " double\n";
+    for (int v = 0; v < top.num_vertices(); ++v) {
+      put(os, Eigen::Vector3d(surface.x.col(v)));
+      os << '\n';
+    }
+    os << "POLYGONS " << top.num_triangles() << ' ' << 4 * top.num_triangles() << '\n';
+    for (const Triangle& t : top.triangles())
+      os << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+  });
+}
+
 void write_surface(const std::string& path, const Surface& surface) {
   const std::string ext = lower_extension(path);
   if (ext == ".off")
     write_off(path, surface);
   else if (ext == ".ply")
     write_ply(path, surface);
+  else if (ext == ".obj")
+    write_obj(path, surface);
+  else if (ext == ".stl")
+    write_stl(path, surface);
+  else if (ext == ".vtk")
+    write_vtk(path, surface);
   else if (ext == ".vtp")
     write_vtp(path, surface);
   else
-    throw Error(path + ": unknown mesh format " + quote(ext) + " (expected .off, .ply or .vtp)");
+    throw Error(path + ": unknown mesh format " + quote(ext) +
+                " (expected .off, .ply, .obj, .stl, .vtk or .vtp)");
 }
 
 void write_vtp(const std::string& path, const Surface& surface,

@@ -307,8 +307,9 @@ TEST_F(MeshIo, WriteSurfaceChoosesByExtension) {
   EXPECT_THAT(read(path("b.Ply")), StartsWith("ply\n"));
   EXPECT_THAT(read(path("c.vtp")), StartsWith("<?xml"));
   expect_same(read_off(path("a.OFF")), s);
-  EXPECT_THAT(error_of([&] { write_surface(path("d.stl"), s); }),
-              HasSubstr("unknown mesh format '.stl' (expected .off, .ply or .vtp)"));
+  EXPECT_THAT(error_of([&] { write_surface(path("d.xyz"), s); }),
+              HasSubstr("unknown mesh format '.xyz' (expected .off, .ply, .obj, .stl, .vtk or "
+                        ".vtp)"));
 }
 
 TEST_F(MeshIo, WritersRejectNonFinitePositions) {
@@ -359,7 +360,7 @@ TEST_F(MeshIo, MissingFile) {
 TEST_F(MeshIo, UnknownExtension) {
   const std::string p = write("cell.xyz", kOctahedronOff);
   EXPECT_EQ(error_of([&] { read_surface(p); }),
-            p + ": unknown mesh format '.xyz' (expected .off or .ply)");
+            p + ": unknown mesh format '.xyz' (expected .off, .ply, .obj, .stl, .vtk or .vtp)");
 }
 
 TEST_F(MeshIo, TruncatedVertexList) {
