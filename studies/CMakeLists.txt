@@ -9,6 +9,7 @@ add_library(erythro_studies
   interrupt.cpp
   md.cpp
   md_check.cpp
+  mesh_units.cpp
   network.cpp
   relax.cpp
   report.cpp

@@ -79,10 +79,44 @@ void add_reference_mesh_option(CLI::App& app, std::string& reference_mesh) {
                  "[the mesh itself]");
 }
 
+void MeshUnitFlags::add_to(CLI::App& app) {
+  unit_option_ =
+      app.add_option("--mesh-units", unit_, "length unit of the mesh files: nm, um or m [nm]")
+          ->check(CLI::IsMember({"nm", "um", "m"}))
+          ->group("Mesh files");
+  area_option_ = app.add_option("--scale-to-area", area_um2_,
+                                "scale the mesh files so that the mesh has this total area "
+                                "(um^2), for dimensionless meshes; excludes --mesh-units")
+                     ->check(positive("--scale-to-area"))
+                     ->group("Mesh files");
+  app.add_flag("--skip-scale-check", skip_,
+               "run even if the mesh's scale does not fit the model (mean link against L0, or "
+               "area against a red cell's)")
+      ->group("Mesh files");
+}
+
+MeshUnits MeshUnitFlags::apply(MeshUnits u, bool reads_file) const {
+  const bool unit = unit_option_ && unit_option_->count() > 0;
+  const bool area = area_option_ && area_option_->count() > 0;
+  // A flag replaces the scene's choice of scale, whichever kind it is.
+  if (unit) u = {unit_, std::nullopt, u.skip_scale_check};
+  if (area) u = {std::nullopt, area_um2_, u.skip_scale_check};
+  if (unit && area)
+    throw Error("--mesh-units and --scale-to-area exclude each other (the area sets the scale)");
+  if (skip_) u.skip_scale_check = true;
+  u.validate("mesh units");
+  if (!reads_file && (u.unit || u.scale_to_area_um2))
+    throw Error(
+        "a mesh unit or scale-to-area applies to network files, and this run reads none (its "
+        "network is generated)");
+  return u;
+}
+
 void NetworkFlags::add_to(CLI::App& app) {
   options_["mesh"] = app.add_option("mesh", values_.mesh,
-                                    "network file (.off or .ply) [the default network: the "
-                                    "paper's, on the biconcave surface]");
+                                    "network file (.off, .ply, .obj, .stl, .vtk or .vtp) [the "
+                                    "default network: the paper's, on the biconcave surface]");
+  units_.add_to(app);
   options_["reference_mesh"] = app.add_option("--reference-mesh", values_.reference_mesh,
                                               "geometry that sets the desired area and volume and "
                                               "the per-link reference [the mesh itself]");
@@ -107,6 +141,7 @@ NetworkSpec NetworkFlags::resolve(const Scene& scene, NetworkSpec defaults) cons
   if (given("vertices")) spec.vertices = values_.vertices;
   if (given("seed")) spec.seed = values_.seed;
   if (given("shape")) spec.shape = values_.shape;
+  spec.units = units_.apply(spec.units, !spec.mesh.empty());
   return spec;
 }
 

@@ -44,8 +44,26 @@ class ParameterFlags {
 
 nlohmann::json to_json(const core::Parameters& p);
 
-// The start network of a study, as flags: MESH (positional), --reference-mesh, and for the
-// default network --level, --vertices, --seed and --shape. Flags override the scene's [network].
+// The length unit of the network files a command reads, and the scale check
+// (studies/mesh_units.hpp): --mesh-units nm|um|m, --scale-to-area A_um2 and
+// --skip-scale-check, for every command that reads a mesh. Given flags override the scene's keys.
+class MeshUnitFlags {
+ public:
+  void add_to(CLI::App& app);
+  // `from_scene` (MeshUnits::from_scene, or {} without a scene) with the given flags applied;
+  // validated (throws erythro::Error, also for a unit or area when the run reads no file).
+  MeshUnits apply(MeshUnits from_scene = {}, bool reads_file = true) const;
+
+ private:
+  std::string unit_;
+  double area_um2_ = 0;
+  bool skip_ = false;
+  CLI::Option *unit_option_ = nullptr, *area_option_ = nullptr;
+};
+
+// The start network of a study, as flags: MESH (positional), --reference-mesh, the mesh unit
+// flags, and for the default network --level, --vertices, --seed and --shape. Flags override
+// the scene's [network].
 class NetworkFlags {
  public:
   void add_to(CLI::App& app);
@@ -53,6 +71,7 @@ class NetworkFlags {
 
  private:
   NetworkSpec values_;
+  MeshUnitFlags units_;
   std::map<std::string, CLI::Option*> options_;
 };
 

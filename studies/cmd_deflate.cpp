@@ -23,6 +23,7 @@ Action add_deflate_command(CLI::App& app) {
     bool quiet = false, no_plot = false, no_stability = false, dry_run = false;
     std::map<std::string, CLI::Option*> opt;
     ParameterFlags flags{"deflation"};
+    MeshUnitFlags units;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -33,7 +34,9 @@ Action add_deflate_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--scene", o->scene, "scene file (TOML, e.g. studies/scenes/fig5.toml)");
   opt["mesh"] = cmd->add_option("--mesh", o->mesh,
-                                "spherical network file (.off or .ply) [generated: the paper's]");
+                                "spherical network file (.off, .ply, .obj, .stl, .vtk or .vtp) "
+                                "[generated: the paper's]");
+  o->units.add_to(*cmd);
   opt["level"] = cmd->add_option("--level", o->level, "generated network: icosahedron level [6]")
                      ->check(CLI::Range(1, 8));
   opt["vertices"] =
@@ -69,6 +72,7 @@ Action add_deflate_command(CLI::App& app) {
     if (given("level")) spec.level = o->level;
     if (given("vertices")) spec.vertices = o->vertices;
     if (given("seed")) spec.seed = o->seed;
+    spec.units = o->units.apply(spec.units, !spec.mesh.empty());
     if (spec.shape != "sphere")
       throw Error(scene.where("network.shape", "deflate") +
                   ": network.shape: deflation starts from the sphere");
@@ -142,12 +146,18 @@ Action add_deflate_command(CLI::App& app) {
                                 {"solver", solver},
                                 {"residual_pN", residual},
                                 {"final_residual_pN", ds.final_residual_pN}};
-      std::printf("%s\n", j.dump(2).c_str());
+      std::printf("%s\n", spec.with_units(j).dump(2).c_str());
       return 0;
     }
 
     if (!o->quiet) std::fprintf(stderr, "deflate: %s\n", spec.describe().c_str());
     StartNetwork start = make_network(spec);
+    {
+      // The file as read (before the scaling below), with the reference deflation uses.
+      core::Parameters p = params;
+      p.reference = core::Reference::per_link;
+      check_input_scale(spec, start, p);
+    }
     // The paper's sphere: area 134.1 um^2 (pi D0^2); the network is scaled to it exactly.
     mesh::Surface sphere = std::move(start.surface);
     const double scale = std::sqrt(area_um2 * 1e6 / mesh::total_area(sphere.topology, sphere.x));
@@ -160,6 +170,7 @@ Action add_deflate_command(CLI::App& app) {
                              {"parameters", to_json(params)},
                              {"steps", ds.steps},
                              {"final_volume_fraction", ds.final_volume_fraction}};
+    header.update(spec.units_json());
     if (!scene.empty()) header["scene"] = scene.path();
     const nlohmann::json out = run_deflation(sphere, params, cases, ds, o->out, header);
     // A summary table.

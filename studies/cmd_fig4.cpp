@@ -56,6 +56,7 @@ Action add_fig4_command(CLI::App& app) {
     std::string solver = "newton";
     bool quiet = false;
     ParameterFlags flags;
+    MeshUnitFlags units;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -74,6 +75,7 @@ Action add_fig4_command(CLI::App& app) {
                   "a network on the biconcave surface instead, e.g. out/fig3a/network.ply from "
                   "erythro generate (the paper's Fig. 4 a)")
       ->check(CLI::ExistingFile);
+  o->units.add_to(*cmd);
   cmd->add_option("--residual", o->residual, "RMS force residual to converge to (pN) [1e-6]")
       ->check(positive("--residual"));
   cmd->add_option("--solver", o->solver, "newton, lbfgs, fire or cgmd [newton]")
@@ -86,12 +88,13 @@ Action add_fig4_command(CLI::App& app) {
     // (a liquefied one from erythro generate lies on the surface already).
     mesh::Surface start;
     double L0 = 0;
+    const MeshUnits units = o->units.apply({}, !o->mesh.empty());
     if (o->mesh.empty()) {
       const mesh::Surface sphere = sphere_network(o->level, o->vertices, o->seed);
       start = mesh::map_equal_area(sphere, biconcave);
       L0 = mean_link_length(sphere);
     } else {
-      start = mesh::read_surface(o->mesh);
+      start = read_scaled(o->mesh, units);
       L0 = mean_link_length(start);
     }
     // The paper's L0 = 75 nm suits its 28,673-vertex network; other sizes are coarse-grained
@@ -102,14 +105,17 @@ Action add_fig4_command(CLI::App& app) {
     // Default: every link stress-free at its length on the biconcave surface, as the paper's
     // network liquefied on that surface is (--reference global: one L0, stressed at the rim).
     if (!o->flags.given("--reference")) base.reference = core::Reference::per_link;
+    if (!o->mesh.empty()) check_scale(o->mesh, start.topology, start.x, base, n != 28673, units);
     std::filesystem::create_directories(o->out);
     nlohmann::json j;
     j["network"] = {
         {"vertices", n}, {"mean_link_nm", L0}, {"reference", core::to_string(base.reference)}};
-    if (o->mesh.empty())
+    if (o->mesh.empty()) {
       j["network"].update({{"source", "icosahedron"}, {"level", o->level}, {"seed", o->seed}});
-    else
+    } else {
       j["network"]["source"] = o->mesh;
+      j["network"].update(units.to_json());
+    }
     // Shear stored in the network's triangles (studies/network.hpp), with the Eq. 1 shear
     // modulus: the paper's measure of how far a network is from shear-free.
     const double mu = core::homogenized_moduli(base).mu_uN_per_m.closed_form / 1000.0;

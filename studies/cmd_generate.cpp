@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "mesh/error.hpp"
+#include "studies/cli_params.hpp"
 #include "studies/commands.hpp"
 #include "studies/figures.hpp"
 #include "studies/generate.hpp"
@@ -17,6 +18,7 @@ Action add_generate_command(CLI::App& app) {
     uint64_t seed = 1;
     bool quiet = false, no_plot = false, dry_run = false;
     CLI::Option* seed_opt = nullptr;
+    MeshUnitFlags units;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -27,8 +29,10 @@ Action add_generate_command(CLI::App& app) {
       ->required();
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--mesh", o->mesh,
-                  "re-liquefy this network (.off/.ply) on its own shape: the start and the surface")
+                  "re-liquefy this network (.off, .ply, .obj, .stl, .vtk, .vtp) on its own "
+                  "shape: the start and the surface")
       ->check(CLI::ExistingFile);
+  o->units.add_to(*cmd);
   o->seed_opt =
       cmd->add_option("--seed", o->seed, "seed of the deletions and the thermostat [scene]");
   cmd->add_flag("--no-plot", o->no_plot, "no PNG render");
@@ -38,6 +42,7 @@ Action add_generate_command(CLI::App& app) {
   return [o] {
     const Scene scene = Scene::read(o->scene);
     GenerateSettings s = GenerateSettings::from_scene(scene, o->mesh);
+    s.mesh_units = o->units.apply(s.mesh_units, s.reads_mesh());
     const bool plot = scene.boolean("statistics.plot").value_or(true) && !o->no_plot;
     scene.check_known();
     if (o->seed_opt->count() > 0) s.seed = o->seed;

@@ -168,6 +168,7 @@ Action add_md_command(CLI::App& app) {
         {"omega_dt", c.omega_dt},
         {"velocity_seed", c.seed},
         {"sample_every", run.sample_every}};
+    fingerprint.update(spec.units_json());
     if (o->dry_run) {
       nlohmann::json j = fingerprint;
       j["study"] = "md";
@@ -180,6 +181,7 @@ Action add_md_command(CLI::App& app) {
     if (!o->quiet) std::fprintf(stderr, "md: %s\n", spec.describe().c_str());
     StartNetwork start = make_network(spec);
     if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
+    check_input_scale(spec, start, params);
     // The loaded vertices: the 5% at each end along x of the network as given (as the stretch
     // study chooses them).
     const std::vector<core::PointLoad> loads =
@@ -357,6 +359,7 @@ Action add_md_check_command(CLI::App& app) {
                                {"omega_dt", c.omega_dt},
                                {"dt_ns", c.dt_ns},
                                {"velocity_seed", c.seed}};
+    settings.update(spec.units_json());
     if (o->dry_run) {
       settings["study"] = "md-check";
       std::printf("%s\n", settings.dump(2).c_str());
@@ -365,6 +368,7 @@ Action add_md_check_command(CLI::App& app) {
     if (!o->quiet) std::fprintf(stderr, "md-check: %s\n", spec.describe().c_str());
     StartNetwork start = make_network(spec);
     if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
+    check_input_scale(spec, start, params);
     nlohmann::json j = md_check(start.surface, start.reference, params, s, o->out);
     j["settings"] = settings;
     j["coarse_grained"] = start.coarse_grain;

@@ -39,7 +39,7 @@ Action add_mesh_command(CLI::App& app) {
                       "with --surface sphere: radius in nm instead of the paper's 3270 nm")
           ->check(positive("nm"));
   cmd->add_flag("!--no-reorder", o->locality, "keep the generator's vertex numbering");
-  cmd->add_option("--out", o->out, "output file: .off, .ply or .vtp")->required();
+  cmd->add_option("--out", o->out, "output file: .off, .ply, .obj, .stl, .vtk or .vtp")->required();
   return [o, radius] {
     using mesh::Eq14Surface;
     if (radius->count() > 0 && o->surface != "sphere")

@@ -21,13 +21,16 @@ Action add_relax_command(CLI::App& app) {
     RelaxSettings settings;
     bool quiet = false;
     ParameterFlags flags;
+    MeshUnitFlags units;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "relax",
       "Relax a network to its equilibrium shape (Newton or L-BFGS); writes the relaxed "
       "mesh and DIR/summary.json");
-  cmd->add_option("mesh", o->mesh, "network file (.off or .ply)")->required();
+  cmd->add_option("mesh", o->mesh, "network file (.off, .ply, .obj, .stl, .vtk or .vtp)")
+      ->required();
+  o->units.add_to(*cmd);
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--solver", o->solver,
                   "newton (CHOLMOD), lbfgs (NLopt), fire (damped MD) or cgmd (the paper's damped "
@@ -56,8 +59,11 @@ Action add_relax_command(CLI::App& app) {
   o->flags.add_to(*cmd);
   return [o] {
     const core::Parameters params = o->flags.resolve();
-    NetworkInput in = read_network(o->mesh, o->reference_mesh, o->tweezers_force);
+    const MeshUnits units = o->units.apply();
+    NetworkInput in = read_network(o->mesh, o->reference_mesh, o->tweezers_force, units);
     mesh::Surface& s = in.surface;
+    check_input_scale(s.topology, s.x, in.reference, o->mesh, o->reference_mesh, params, false,
+                      units);
     const core::Energy energy(s.topology, params, in.reference, std::move(in.loads));
     if (!energy.evaluate(s.x).feasible)
       throw Error(o->mesh + ": the start is outside the energy's domain: " +
@@ -69,6 +75,7 @@ Action add_relax_command(CLI::App& app) {
     const minimizers::Report r = relax(energy, s.x, settings);
     nlohmann::json j = relax_summary(energy, s.x, r);
     j["mesh"] = o->mesh;
+    j.update(units.to_json());
     const std::string dir = o->out + "/";
     mesh::write_ply(dir + "relaxed.ply", s);
     mesh::Points g;

@@ -34,6 +34,7 @@ Action add_stretch_command(CLI::App& app) {
     bool quiet = false, no_plot = false, dry_run = false, resume = false;
     std::map<std::string, CLI::Option*> opt;
     ParameterFlags flags;
+    MeshUnitFlags units;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -42,8 +43,10 @@ Action add_stretch_command(CLI::App& app) {
       "step; writes DIR/tweezers.csv, tweezers.json and tweezers.png");
   auto& opt = o->opt;
   opt["mesh"] = cmd->add_option("mesh", o->mesh,
-                                "network file (.off or .ply), the unloaded cell [the default "
-                                "network: the paper's, on the biconcave surface]");
+                                "network file (.off, .ply, .obj, .stl, .vtk or .vtp), the unloaded "
+                                "cell [the default network: the paper's, on the biconcave "
+                                "surface]");
+  o->units.add_to(*cmd);
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--scene", o->scene,
                   "scene file (TOML, e.g. studies/scenes/fig8.toml); flags override it");
@@ -105,6 +108,7 @@ Action add_stretch_command(CLI::App& app) {
     if (given("vertices")) spec.vertices = o->vertices;
     if (given("seed")) spec.seed = o->seed;
     if (given("shape")) spec.shape = o->shape;
+    spec.units = o->units.apply(spec.units, !spec.mesh.empty());
     // The ramp: the scene's [stretch], then the flags.
     RampSettings rs;
     rs.force_max_pN = scene.number("stretch.force_max_pN").value_or(200);
@@ -162,12 +166,13 @@ Action add_stretch_command(CLI::App& app) {
           {"bending_models", models},
           {"experiment", experiment_file},
           {"experiment_points", experiment.size()}};
-      std::printf("%s\n", j.dump(2).c_str());
+      std::printf("%s\n", spec.with_units(j).dump(2).c_str());
       return 0;
     }
     if (!o->quiet) std::fprintf(stderr, "stretch: %s\n", spec.describe().c_str());
     StartNetwork start = make_network(spec);
     if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
+    check_input_scale(spec, start, params);
     if (models.empty()) models = {core::to_string(params.bending)};
     {
       const core::Energy e0(start.surface.topology, params, start.reference);
@@ -197,7 +202,8 @@ Action add_stretch_command(CLI::App& app) {
                                           {"steps", rs.steps},
                                           {"snapshots_pN", rs.snapshots_pN},
                                           {"solver", solver},
-                                          {"residual_pN", residual}};
+                                          {"residual_pN", residual},
+                                          {"mesh_input", spec.units_json()}};
       RampResult r =
           tweezers_ramp(start.surface, start.reference, p, rs, dir, o->resume, fingerprint);
       all_converged = all_converged && r.converged;
@@ -211,6 +217,7 @@ Action add_stretch_command(CLI::App& app) {
           {"interrupted", r.interrupted},
           {"resumed_steps", r.resumed_steps},
           {"steps", r.steps}};
+      out.update(spec.units_json());
       if (!scene.empty()) out["scene"] = scene.path();
       if (!experiment.empty())
         out["experiment"] =

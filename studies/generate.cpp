@@ -51,7 +51,8 @@ mesh::Surface start_surface(const GenerateSettings& s, bool progress) {
     const GenerateSettings parent = GenerateSettings::from_scene(Scene::read(s.start_network));
     start = cached_network(parent, progress);
   } else {
-    start = mesh::read_surface(s.start_mesh);
+    start = read_scaled(s.start_mesh, s.mesh_units);
+    check_cell_area(s.start_mesh, start.topology, start.x, s.mesh_units, "a network to liquefy");
   }
   if (s.delete_count > 0) {
     if (s.delete_count > start.topology.num_vertices() - 4)
@@ -78,8 +79,10 @@ mesh::SurfaceSchedule surface_schedule(const GenerateSettings& s) {
           mesh::Eq14Surface::morph(m0 + t * (m1 - m0)));
     };
   }
-  auto shape =
-      std::make_shared<const mesh::TriangleMeshParticleSurface>(mesh::read_surface(s.surface_mesh));
+  mesh::Surface surface = read_scaled(s.surface_mesh, s.mesh_units);
+  check_cell_area(s.surface_mesh, surface.topology, surface.x, s.mesh_units,
+                  "a surface to liquefy on");
+  auto shape = std::make_shared<const mesh::TriangleMeshParticleSurface>(std::move(surface));
   return [shape](double) { return shape; };
 }
 
@@ -181,6 +184,10 @@ GenerateSettings GenerateSettings::from_scene(const Scene& scene, const std::str
     throw Error(at + "surface.morph_start and morph_end must be in [0, 1]");
   if (s.shape == "mesh" && s.surface_mesh.empty())
     throw Error(at + "surface.shape = \"mesh\" needs surface.mesh (or start.mesh)");
+  s.mesh_units = MeshUnits::from_scene(scene, "start", {});
+  if (!s.reads_mesh() && (s.mesh_units.unit || s.mesh_units.scale_to_area_um2))
+    throw Error(scene.where(s.mesh_units.unit ? "start.mesh_units" : "start.scale_to_area_um2") +
+                ": a mesh unit applies to mesh files, and this scene reads none");
 
   mesh::LiquefySchedule& q = s.schedule;
   q.transform_steps = scene.integer("schedule.transform_steps").value_or(q.transform_steps);
@@ -235,6 +242,8 @@ nlohmann::json GenerateSettings::to_json() const {
   if (start == "icosahedron") start_j["icosahedron_level"] = icosahedron_level;
   if (start == "network") start_j["network"] = start_network;
   if (start == "mesh") start_j["mesh"] = start_mesh;
+  // Only with a mesh: the other scenes' cache keys stay as they were.
+  if (reads_mesh()) start_j.update(mesh_units.to_json());
   nlohmann::json liquid = {{"potential", mesh::to_string(potential.kind)},
                            {"sigma_nm", potential.sigma_nm},
                            {"lattice_constant_nm", lattice_constant_nm}};

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mesh/liquefy.hpp"
+#include "studies/mesh_units.hpp"
 #include "studies/scene.hpp"
 
 namespace erythro::studies {
@@ -26,6 +27,9 @@ struct GenerateSettings {
   int icosahedron_level = 6;
   std::string start_network;  // start = "network": a generate scene file
   std::string start_mesh;     // start = "mesh": a mesh file
+  // The mesh files' unit (start.mesh_units, start.scale_to_area_um2, start.skip_scale_check; for
+  // start.mesh and surface.mesh, each scaled on its own with a scale-to-area).
+  MeshUnits mesh_units;
   int delete_count = 0;
   uint64_t seed = 1;
   // [liquid]
@@ -48,6 +52,7 @@ struct GenerateSettings {
   // `mesh` (the --mesh flag), if given, is the start and the surface: re-liquefaction of that
   // network on its own shape.
   static GenerateSettings from_scene(const Scene& scene, const std::string& mesh = "");
+  bool reads_mesh() const { return start == "mesh" || shape == "mesh"; }
   nlohmann::json to_json() const;
   // The final analytic surface (sphere or morph), for the area, volume and distance reports.
   bool analytic() const { return shape != "mesh"; }

@@ -41,12 +41,30 @@ double mean_link_length(const mesh::Surface& s) {
   return sum / s.topology.num_links();
 }
 
+mesh::Surface read_scaled(const std::string& path, const MeshUnits& units, double area) {
+  mesh::Surface s = mesh::read_surface(path);
+  s.x *= units.factor(area > 0 ? area : mesh::total_area(s.topology, s.x));
+  return s;
+}
+
+void check_input_scale(const mesh::Topology& topology, const mesh::Points& x,
+                       const mesh::Points& reference, const std::string& mesh,
+                       const std::string& reference_mesh, const core::Parameters& params,
+                       bool coarse_grained, const MeshUnits& units) {
+  check_scale(mesh, topology, x, params, coarse_grained, units);
+  if (!reference_mesh.empty())
+    check_scale(reference_mesh, topology, reference, params, coarse_grained, units);
+}
+
 NetworkInput read_network(const std::string& mesh, const std::string& reference_mesh,
-                          double tweezers_force) {
+                          double tweezers_force, const MeshUnits& units) {
+  // The mesh's own area in file units sets the factor of --scale-to-area for both files.
   NetworkInput in{mesh::read_surface(mesh), {}, {}};
+  const double area = mesh::total_area(in.surface.topology, in.surface.x);
+  in.surface.x *= units.factor(area);
   in.reference = in.surface.x;
   if (!reference_mesh.empty()) {
-    const mesh::Surface r = mesh::read_surface(reference_mesh);
+    const mesh::Surface r = read_scaled(reference_mesh, units, area);
     if (r.topology.triangles() != in.surface.topology.triangles())
       throw Error(reference_mesh + ": the reference mesh must have the same triangles as " + mesh);
     in.reference = r.x;
@@ -67,6 +85,7 @@ NetworkSpec NetworkSpec::from_scene(const Scene& scene, NetworkSpec d) {
   if (auto v = scene.integer("network.seed")) d.seed = static_cast<uint64_t>(*v);
   if (auto v = scene.string("network.shape")) d.shape = *v;
   if (auto v = scene.boolean("network.coarse_grain")) d.coarse_grain = *v;
+  d.units = MeshUnits::from_scene(scene, "network", d.units);
   if (d.shape != "sphere" && d.shape != "biconcave")
     throw Error(scene.where("network.shape") +
                 ": network.shape must be \"sphere\" or \"biconcave\", not \"" + d.shape + "\"");
@@ -74,6 +93,15 @@ NetworkSpec NetworkSpec::from_scene(const Scene& scene, NetworkSpec d) {
     throw Error(scene.where("network.level") + ": network.level must be 1 to 8, not " +
                 std::to_string(d.level));
   return d;
+}
+
+nlohmann::json NetworkSpec::units_json() const {
+  return mesh.empty() ? nlohmann::json::object() : units.to_json();
+}
+
+nlohmann::json NetworkSpec::with_units(nlohmann::json j) const {
+  j.update(units_json());
+  return j;
 }
 
 std::string NetworkSpec::describe() const {
@@ -95,7 +123,7 @@ StartNetwork make_network(const NetworkSpec& spec) {
     return n;
   }
   if (!spec.generated()) {
-    NetworkInput in = read_network(spec.mesh, spec.reference_mesh, 0.0);
+    NetworkInput in = read_network(spec.mesh, spec.reference_mesh, 0.0, spec.units);
     n.surface = std::move(in.surface);
     n.reference = std::move(in.reference);
     n.coarse_grain = spec.coarse_grain.value_or(false);
@@ -110,6 +138,13 @@ StartNetwork make_network(const NetworkSpec& spec) {
   n.reference = n.surface.x;
   n.coarse_grain = spec.coarse_grain.value_or(!(spec.level == 6 && spec.vertices == 28673));
   return n;
+}
+
+void check_input_scale(const NetworkSpec& spec, const StartNetwork& start,
+                       const core::Parameters& params) {
+  if (spec.mesh.empty()) return;
+  check_input_scale(start.surface.topology, start.surface.x, start.reference, spec.mesh,
+                    spec.reference_mesh, params, start.coarse_grain, spec.units);
 }
 
 }  // namespace erythro::studies

@@ -7,6 +7,7 @@
 
 #include "core/energy.hpp"
 #include "mesh/surface.hpp"
+#include "studies/mesh_units.hpp"
 #include "studies/scene.hpp"
 
 namespace erythro::studies {
@@ -34,14 +35,26 @@ double triangle_shear_energy(const mesh::Topology& topology, const mesh::Points&
 
 // A network read from a file, as `erythro energy` and `erythro relax` take it: the surface, the
 // reference geometry (the surface itself, or `reference_mesh` with the same triangles) and the
-// tweezers load of `tweezers_force` pN (none if 0).
+// tweezers load of `tweezers_force` pN (none if 0). Both files are scaled to nm by the same
+// factor, `units.factor` of the mesh's area (studies/mesh_units.hpp).
 struct NetworkInput {
   mesh::Surface surface;
   mesh::Points reference;
   std::vector<core::PointLoad> loads;
 };
 NetworkInput read_network(const std::string& mesh, const std::string& reference_mesh,
-                          double tweezers_force);
+                          double tweezers_force, const MeshUnits& units = {});
+
+// A network file in nm: mesh::read_surface, then the coordinates times `units.factor` (`area`:
+// the area the factor is computed from, in file units^2; 0: this file's own).
+mesh::Surface read_scaled(const std::string& path, const MeshUnits& units, double area = 0);
+
+// check_scale (studies/mesh_units.hpp) on a network read from `mesh`, and on its reference
+// geometry if that was read from `reference_mesh` (non-empty).
+void check_input_scale(const mesh::Topology& topology, const mesh::Points& x,
+                       const mesh::Points& reference, const std::string& mesh,
+                       const std::string& reference_mesh, const core::Parameters& params,
+                       bool coarse_grained, const MeshUnits& units);
 
 // Where a study's network comes from: a file, or the paper's construction (sphere_network) left
 // on the sphere or mapped onto the biconcave Eq. 14 surface by equal areas. A scene's
@@ -59,10 +72,17 @@ struct NetworkSpec {
   // Whether the parameters are coarse-grained to the network's mean link length
   // (Parameters::coarse_grained); unset: for generated networks other than the paper's size.
   std::optional<bool> coarse_grain;
+  // With a file: its length unit and the scale check (network.mesh_units,
+  // network.scale_to_area_um2, network.skip_scale_check).
+  MeshUnits units;
 
   // The [network] keys of a scene over these defaults.
   static NetworkSpec from_scene(const Scene& scene, NetworkSpec defaults);
   bool generated() const { return mesh.empty() && generate_scene.empty(); }
+  // What outputs record of the file's unit ({"mesh_units": "um"}); {} without a file.
+  nlohmann::json units_json() const;
+  // `j` with units_json() added.
+  nlohmann::json with_units(nlohmann::json j) const;
   // One line for logs: "28,673-vertex network (level 6, seed 1) on the biconcave surface".
   std::string describe() const;
 };
@@ -77,5 +97,10 @@ struct StartNetwork {
   bool coarse_grain = false;
 };
 StartNetwork make_network(const NetworkSpec& spec);
+// check_input_scale on a study's start network and its reference mesh, with the parameters the
+// study runs with (coarse-grained if start.coarse_grain); nothing for a generated network, which
+// erythro builds at the model's scale.
+void check_input_scale(const NetworkSpec& spec, const StartNetwork& start,
+                       const core::Parameters& params);
 
 }  // namespace erythro::studies

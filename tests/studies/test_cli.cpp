@@ -559,7 +559,9 @@ TEST_F(Cli, LinksBeyondLmax) {
 
 TEST_F(Cli, OverflowingParametersAreNamedAsSuch) {
   make_level3("x.off");
-  const Result r = run_failing({"energy", file("x.off"), "--L0", "1e300", "--out", file("e.json")});
+  // The scale check would refuse the network first (its links average 493 nm, not 1e300).
+  const Result r = run_failing(
+      {"energy", file("x.off"), "--L0", "1e300", "--skip-scale-check", "--out", file("e.json")});
   EXPECT_THAT(r.err, AllOf(HasSubstr("not finite"), HasSubstr("parameters")));
 }
 
