@@ -355,7 +355,7 @@ void skip_field(Legacy& in, const detail::Tokens& tok, bool binary) {
     if (!in.tokens(t) || t.size() != 4) in.fail("expected '<name> <components> <tuples> <type>'");
     long long comps = 0, tuples = 0;
     if (parse_number(t[1], comps) != Parsed::ok || parse_number(t[2], tuples) != Parsed::ok ||
-        comps < 0 || tuples < 0)
+        comps < 0 || tuples < 0 || comps > INT_MAX || tuples > INT_MAX)
       in.fail("bad counts in field array " + quote(t[0]));
     const Scalar s = checked_type(in, t[3], false);
     Values ignored;
