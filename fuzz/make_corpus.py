@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
 """Writes the seed corpora of fuzz/corpus/ (small valid inputs; rerun to regenerate).
 
-off/ and ply/: the octahedron and the icosahedron (12 vertices) and its first subdivision on the
-unit sphere (42 vertices), in OFF and in PLY ascii, binary little- and big-endian, one PLY with
-extra properties, aliases, lists to skip and an extra element, and regression inputs of bugs
-the fuzzers or their set-up found. scene/: studies/scenes/*.toml.
+off/, ply/, obj/, stl/ and vtk/: the octahedron and the icosahedron (12 vertices) and its first
+subdivision on the unit sphere (42 vertices), in OFF, in PLY ascii, binary little- and big-endian,
+in OBJ (plain, and with normals, texture coordinates and relative indices), in STL (ASCII and
+binary, one binary with a header starting "solid"), in legacy VTK (4.2
+ASCII, 5.1 ASCII with METADATA, 4.2 BINARY) and VTP (ascii, inline base64, appended raw); one PLY
+with extra properties, aliases, lists to skip and an extra element, and regression inputs of
+bugs the fuzzers or their set-up found. scene/: studies/scenes/*.toml.
 """
 import math, pathlib, shutil, struct
 
@@ -72,8 +75,77 @@ def ply_extras(x, f):
     for t in f: s += struct.pack(">H3IH", 3, *t, 60000)
     return s
 
+def obj(x, f, extras):
+    s = "# seed\no cell\n" + "".join("v %r %r %r\n" % p for p in x)
+    if not extras:
+        return (s + "".join("f %d %d %d\n" % tuple(i + 1 for i in t) for t in f)).encode()
+    s += "vn 0 0 1\nvt 0.5 0.5\ns off\n"
+    n = len(x)
+    return (s + "".join("f %d/1/1 %d//1 %d\n" % (t[0] + 1, t[1] + 1, t[2] - n)
+                        for t in f)).encode()
+
+def stl_ascii(x, f):
+    s = "solid seed\n"
+    for t in f:
+        s += "facet normal 0 0 0\nouter loop\n" + "".join("vertex %r %r %r\n" % x[i] for i in t)
+        s += "endloop\nendfacet\n"
+    return (s + "endsolid seed\n").encode()
+
+def stl_binary(x, f, header):
+    s = header.ljust(80, b" ") + struct.pack("<I", len(f))
+    for t in f:
+        s += struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *x[i]) for i in t) + b"\0\0"
+    return s
+
+def vtk_ascii(x, f, version):
+    s = "# vtk DataFile Version %s\nseed\nASCII\nDATASET POLYDATA\nPOINTS %d float\n" % (
+        version, len(x))
+    s += "".join("%r %r %r\n" % p for p in x)
+    if version == "5.1":
+        s += "\nMETADATA\nINFORMATION 0\n\nPOLYGONS %d %d\nOFFSETS vtktypeint64\n" % (
+            len(f) + 1, 3 * len(f))
+        s += " ".join(str(3 * i) for i in range(len(f) + 1)) + "\nCONNECTIVITY vtktypeint64\n"
+        s += " ".join("%d %d %d" % t for t in f) + "\n"
+    else:
+        s += "POLYGONS %d %d\n" % (len(f), 4 * len(f)) + "".join("3 %d %d %d\n" % t for t in f)
+    return (s + "POINT_DATA %d\n" % len(x)).encode()
+
+def vtk_binary(x, f):
+    s = b"# vtk DataFile Version 4.2\nseed\nBINARY\nDATASET POLYDATA\nPOINTS %d double\n" % len(x)
+    for p in x: s += struct.pack(">3d", *p)
+    s += b"\nPOLYGONS %d %d\n" % (len(f), 4 * len(f))
+    for t in f: s += struct.pack(">4i", 3, *t)
+    return s + b"\n"
+
+def vtp(x, f, mode):
+    import base64
+    pts = struct.pack("<%df" % (3 * len(x)), *[c for p in x for c in p])
+    conn = struct.pack("<%dq" % (3 * len(f)), *[i for t in f for i in t])
+    offs = struct.pack("<%dq" % len(f), *[3 * (i + 1) for i in range(len(f))])
+    head = ('<?xml version="1.0"?>\n<VTKFile type="PolyData" version="0.1" '
+            'byte_order="LittleEndian">\n<PolyData>\n<Piece NumberOfPoints="%d" '
+            'NumberOfPolys="%d">\n' % (len(x), len(f))).encode()
+    arrays = [(b"Points", b'type="Float32" NumberOfComponents="3"', pts, [c for p in x for c in p]),
+              (b"Polys", b'type="Int64" Name="connectivity"', conn, [i for t in f for i in t]),
+              (b"Polys", b'type="Int64" Name="offsets"', offs, [3 * (i + 1) for i in range(len(f))])]
+    body, appended = b"", b""
+    for section, attrs, data, values in arrays:
+        block = struct.pack("<I", len(data)) + data
+        if mode == "ascii":
+            text = b'format="ascii">' + " ".join(repr(v) for v in values).encode() + b"</DataArray>"
+        elif mode == "binary":
+            text = b'format="binary">' + base64.b64encode(block) + b"</DataArray>"
+        else:
+            text = b'format="appended" offset="%d"/>' % len(appended)
+            appended += block
+        body += b"<" + section + b"><DataArray " + attrs + b" " + text + b"</" + section + b">\n"
+    tail = b"</Piece>\n</PolyData>\n"
+    if mode == "appended":
+        tail += b'<AppendedData encoding="raw">\n_' + appended + b"\n</AppendedData>\n"
+    return head + body + tail + b"</VTKFile>\n"
+
 def main():
-    for d in ("off", "ply", "scene"):
+    for d in ("off", "ply", "obj", "stl", "vtk", "scene"):
         shutil.rmtree(here / "corpus" / d, ignore_errors=True)
         (here / "corpus" / d).mkdir(parents=True)
     meshes = {"octahedron": octahedron(), "icosahedron": icosahedron(0), "icosphere1": icosahedron(1)}
@@ -82,7 +154,18 @@ def main():
         (here / "corpus/ply" / (name + "_ascii.ply")).write_bytes(ply_ascii(x, f))
         (here / "corpus/ply" / (name + "_le.ply")).write_bytes(ply_binary(x, f, "<"))
         (here / "corpus/ply" / (name + "_be.ply")).write_bytes(ply_binary(x, f, ">"))
+        (here / "corpus/obj" / (name + ".obj")).write_bytes(obj(x, f, False))
+        (here / "corpus/obj" / (name + "_extras.obj")).write_bytes(obj(x, f, True))
+        (here / "corpus/stl" / (name + "_ascii.stl")).write_bytes(stl_ascii(x, f))
+        (here / "corpus/stl" / (name + "_binary.stl")).write_bytes(stl_binary(x, f, b"seed"))
+        (here / "corpus/vtk" / (name + "_42.vtk")).write_bytes(vtk_ascii(x, f, "4.2"))
+        (here / "corpus/vtk" / (name + "_51.vtk")).write_bytes(vtk_ascii(x, f, "5.1"))
+        (here / "corpus/vtk" / (name + "_binary.vtk")).write_bytes(vtk_binary(x, f))
+        for mode in ("ascii", "binary", "appended"):
+            (here / "corpus/vtk" / ("%s_%s.vtp" % (name, mode))).write_bytes(vtp(x, f, mode))
     (here / "corpus/ply/octahedron_extras.ply").write_bytes(ply_extras(*octahedron()))
+    (here / "corpus/stl/octahedron_solid_header.stl").write_bytes(
+        stl_binary(*octahedron(), b"solid written by a CAD tool"))
     # Regression inputs (docs/validation.md, "Sanitizers and fuzzing"): once a hang.
     (here / "corpus/ply/regression_element_without_properties.ply").write_bytes(
         b"ply\nformat binary_little_endian 1.0\nelement junk 1000000000000000000\n"

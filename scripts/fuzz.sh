@@ -26,7 +26,7 @@ fi
 # -O1 -g with asserts on (no NDEBUG); fuzz/CMakeLists.txt adds -fsanitize=fuzzer,address,undefined.
 cmake -S . -B build-fuzz -G Ninja -DERYTHRO_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" >/dev/null
-targets=(fuzz_off fuzz_ply fuzz_scene)
+targets=(fuzz_off fuzz_ply fuzz_obj fuzz_stl fuzz_vtk fuzz_scene)
 cmake --build build-fuzz -j "${JOBS:-2}" --target "${targets[@]}"
 
 export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1"
