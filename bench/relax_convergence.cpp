@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   for (const Net& n : nets) {
     core::Parameters p = core::Parameters::tweezers();
     const double L0 = studies::mean_link_length(n.s);
-    if (n.s.topology.num_vertices() != 28673) p = p.coarse_grained(L0);
+    if (studies::needs_coarse_graining(L0, p.L0_nm)) p = p.coarse_grained(L0);
     const core::Energy e(n.s.topology, p, n.s.x, core::tweezers_loads(n.s.x, 50.0));
     const minimizers::EnergyProblem problem(e);
     minimizers::Tolerances tol;

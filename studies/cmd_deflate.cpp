@@ -151,7 +151,7 @@ Action add_deflate_command(CLI::App& app) {
     }
 
     if (!o->quiet) std::fprintf(stderr, "deflate: %s\n", spec.describe().c_str());
-    StartNetwork start = make_network(spec);
+    StartNetwork start = make_network(spec, params.L0_nm);
     {
       // The file as read (before the scaling below), with the reference deflation uses.
       core::Parameters p = params;

@@ -97,19 +97,24 @@ Action add_fig4_command(CLI::App& app) {
       start = read_scaled(o->mesh, units);
       L0 = mean_link_length(start);
     }
-    // The paper's L0 = 75 nm suits its 28,673-vertex network; other sizes are coarse-grained
-    // to their own mean link length with the same moduli (Parameters::coarse_grained).
+    // The paper's L0 = 75 nm suits its 28,673-vertex network (mean link 1.024 L0); a network of
+    // another link length is coarse-grained to it with the same moduli (needs_coarse_graining,
+    // Parameters::coarse_grained), whatever its number of vertices.
     core::Parameters base = o->flags.resolve();
     const int n = start.topology.num_vertices();
-    if (n != 28673) base = base.coarse_grained(L0);
+    const bool coarse = needs_coarse_graining(L0, base.L0_nm);
+    if (coarse) base = base.coarse_grained(L0);
     // Default: every link stress-free at its length on the biconcave surface, as the paper's
     // network liquefied on that surface is (--reference global: one L0, stressed at the rim).
     if (!o->flags.given("--reference")) base.reference = core::Reference::per_link;
-    if (!o->mesh.empty()) check_scale(o->mesh, start.topology, start.x, base, n != 28673, units);
+    if (!o->mesh.empty()) check_scale(o->mesh, start.topology, start.x, base, coarse, units);
     std::filesystem::create_directories(o->out);
     nlohmann::json j;
-    j["network"] = {
-        {"vertices", n}, {"mean_link_nm", L0}, {"reference", core::to_string(base.reference)}};
+    j["network"] = {{"vertices", n},
+                    {"mean_link_nm", L0},
+                    {"coarse_grained", coarse},
+                    {"L0_nm", base.L0_nm},
+                    {"reference", core::to_string(base.reference)}};
     if (o->mesh.empty()) {
       j["network"].update({{"source", "icosahedron"}, {"level", o->level}, {"seed", o->seed}});
     } else {

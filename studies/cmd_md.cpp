@@ -179,7 +179,7 @@ Action add_md_command(CLI::App& app) {
       return 0;
     }
     if (!o->quiet) std::fprintf(stderr, "md: %s\n", spec.describe().c_str());
-    StartNetwork start = make_network(spec);
+    StartNetwork start = make_network(spec, params.L0_nm);
     if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
     check_input_scale(spec, start, params);
     // The loaded vertices: the 5% at each end along x of the network as given (as the stretch
@@ -366,7 +366,7 @@ Action add_md_check_command(CLI::App& app) {
       return 0;
     }
     if (!o->quiet) std::fprintf(stderr, "md-check: %s\n", spec.describe().c_str());
-    StartNetwork start = make_network(spec);
+    StartNetwork start = make_network(spec, params.L0_nm);
     if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
     check_input_scale(spec, start, params);
     nlohmann::json j = md_check(start.surface, start.reference, params, s, o->out);

@@ -170,7 +170,7 @@ Action add_stretch_command(CLI::App& app) {
       return 0;
     }
     if (!o->quiet) std::fprintf(stderr, "stretch: %s\n", spec.describe().c_str());
-    StartNetwork start = make_network(spec);
+    StartNetwork start = make_network(spec, params.L0_nm);
     if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
     check_input_scale(spec, start, params);
     if (models.empty()) models = {core::to_string(params.bending)};

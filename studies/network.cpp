@@ -41,6 +41,10 @@ double mean_link_length(const mesh::Surface& s) {
   return sum / s.topology.num_links();
 }
 
+bool needs_coarse_graining(double mean_link_nm, double L0_nm) {
+  return std::abs(mean_link_nm / L0_nm - 1) > kCoarseGrainTolerance;
+}
+
 mesh::Surface read_scaled(const std::string& path, const MeshUnits& units, double area) {
   mesh::Surface s = mesh::read_surface(path);
   s.x *= units.factor(area > 0 ? area : mesh::total_area(s.topology, s.x));
@@ -111,7 +115,7 @@ std::string NetworkSpec::describe() const {
          std::to_string(seed) + ") on the " + shape + " surface";
 }
 
-StartNetwork make_network(const NetworkSpec& spec) {
+StartNetwork make_network(const NetworkSpec& spec, double L0_nm) {
   StartNetwork n;
   if (!spec.generate_scene.empty()) {
     // Stress-free where it was made (the liquefied network's premise): its own reference.
@@ -119,7 +123,7 @@ StartNetwork make_network(const NetworkSpec& spec) {
         cached_network(GenerateSettings::from_scene(Scene::read(spec.generate_scene)), true);
     n.reference = n.surface.x;
     n.mean_link_nm = mean_link_length(n.surface);
-    n.coarse_grain = spec.coarse_grain.value_or(n.surface.topology.num_vertices() != 28673);
+    n.coarse_grain = spec.coarse_grain.value_or(needs_coarse_graining(n.mean_link_nm, L0_nm));
     return n;
   }
   if (!spec.generated()) {
@@ -136,7 +140,7 @@ StartNetwork make_network(const NetworkSpec& spec) {
                   ? mesh::map_equal_area(sphere, mesh::Eq14Surface::biconcave())
                   : sphere;
   n.reference = n.surface.x;
-  n.coarse_grain = spec.coarse_grain.value_or(!(spec.level == 6 && spec.vertices == 28673));
+  n.coarse_grain = spec.coarse_grain.value_or(needs_coarse_graining(n.mean_link_nm, L0_nm));
   return n;
 }
 

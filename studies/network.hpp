@@ -24,6 +24,15 @@ mesh::Surface sphere_network(int level, int vertices, uint64_t seed = 1);
 
 double mean_link_length(const mesh::Surface& s);
 
+// The coarse-graining rule (docs/model.md, "Coarse-graining"): a network is at the scale of the
+// parameters when its mean link length is within kCoarseGrainTolerance (relative) of their L0,
+// and then keeps L0; any other network is coarse-grained to its own mean link length
+// (Parameters::coarse_grained). 5% keeps the paper's 28,673-vertex network (mean link 1.024 L0)
+// at L0 = 75 nm, as the paper ran it, and bounds the moduli's departure from the parameters'
+// where L0 is kept: with the per-link reference a plaquette's moduli scale about as L0/L0_i.
+inline constexpr double kCoarseGrainTolerance = 0.05;
+bool needs_coarse_graining(double mean_link_nm, double L0_nm);
+
 // In-plane shear energy (pN nm) of the network's triangles, each measured against the
 // equilateral triangle of its own area, as a 2-D neo-Hookean solid of shear modulus mu
 // (pN/nm): W = mu/2 (I1 - 2) A with I1 = sum l^2 / (2 sqrt(3) A) for side lengths l, so
@@ -70,7 +79,8 @@ struct NetworkSpec {
   uint64_t seed = 1;                // generated: decimation seed
   std::string shape = "biconcave";  // generated: "sphere" or "biconcave"
   // Whether the parameters are coarse-grained to the network's mean link length
-  // (Parameters::coarse_grained); unset: for generated networks other than the paper's size.
+  // (Parameters::coarse_grained); unset: by needs_coarse_graining for generated networks (the
+  // paper's construction and `generate_scene`), never for a file.
   std::optional<bool> coarse_grain;
   // With a file: its length unit and the scale check (network.mesh_units,
   // network.scale_to_area_um2, network.skip_scale_check).
@@ -96,7 +106,9 @@ struct StartNetwork {
   double mean_link_nm = 0;
   bool coarse_grain = false;
 };
-StartNetwork make_network(const NetworkSpec& spec);
+// `L0_nm`: the L0 of the parameters the study runs with, which needs_coarse_graining compares
+// the network's mean link with (unless spec.coarse_grain says).
+StartNetwork make_network(const NetworkSpec& spec, double L0_nm = core::Parameters{}.L0_nm);
 // check_input_scale on a study's start network and its reference mesh, with the parameters the
 // study runs with (coarse-grained if start.coarse_grain); nothing for a generated network, which
 // erythro builds at the model's scale.
