@@ -22,6 +22,7 @@
 #include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "tests/core/networks.hpp"
+#include "tests/temp_path.hpp"
 
 using namespace erythro;
 using core::Energy;
@@ -174,9 +175,9 @@ void expect_agree(const core::ModulusPair& m, double tol, const std::string& wha
 }
 
 std::string write_file(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::path(::testing::TempDir()) / name;
+  const std::string path = test_support::temp_path(name);
   std::ofstream(path) << text;
-  return path.string();
+  return path;
 }
 
 std::string error_of(const std::function<void()>& f) {
@@ -643,7 +644,7 @@ TEST(LinkLaws, TableCsvIsReadStrictly) {
     EXPECT_THAT(msg, HasSubstr(path)) << b.name;
     EXPECT_THAT(msg, HasSubstr(std::string(b.what))) << b.name;
   }
-  const std::string missing = (std::filesystem::path(::testing::TempDir()) / "nope.csv").string();
+  const std::string missing = test_support::temp_path("nope.csv");
   EXPECT_THAT(error_of([&] { core::read_link_table_csv(missing); }),
               HasSubstr(missing + ": cannot open"));
   // Tables built in code are checked the same way, by row.

@@ -15,6 +15,7 @@
 #include "minimizers/fire.hpp"
 #include "minimizers/newton.hpp"
 #include "tests/core/networks.hpp"
+#include "tests/temp_path.hpp"
 
 using namespace erythro;
 using namespace erythro::minimizers;
@@ -258,8 +259,7 @@ TEST(Cgmd, RestartContinuesTheSameTrajectoryBitForBit) {
 
   Cgmd first(*r.problem, r.x, s);
   for (int i = 0; i < 150; ++i) ASSERT_TRUE(first.step());
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "erythro_test_cgmd.checkpoint").string();
+  const std::string path = test_support::temp_path("cgmd.checkpoint");
   write_checkpoint(path, first.state(), "{\"note\": 1}");
   std::string text;
   Cgmd resumed(*r.problem, read_checkpoint(path, r.problem->dimension(), &text), s);

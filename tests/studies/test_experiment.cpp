@@ -6,6 +6,7 @@
 
 #include "mesh/error.hpp"
 #include "studies/experiment.hpp"
+#include "tests/temp_path.hpp"
 
 using namespace erythro;
 using studies::TweezersPoint;
@@ -13,9 +14,9 @@ using studies::TweezersPoint;
 namespace {
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("erythro_exp_" + name);
+  const std::string p = test_support::temp_path(name);
   std::ofstream(p) << text;
-  return p.string();
+  return p;
 }
 
 std::string error_of(const std::string& path) {
