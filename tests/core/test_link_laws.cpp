@@ -242,13 +242,27 @@ TEST(LinkLaws, FeneFormulaAndMatchedSpringConstant) {
   EXPECT_NEAR(w.energy(1e-3) / (0.5 * 0.02 * 1e-6), 1.0, 1e-6);  // Hookean at small L
   EXPECT_EQ(w.max_length(), lmax);
 
-  // Unset k: the WLC network's shear modulus (and with q = 1 its K, E and nu).
+  // Unset k: the WLC network's shear modulus (and with q = 1 its K, E and nu). The shear modulus
+  // of a law is (sqrt(3)/4) (3 V'(L0)/L0 + V''(L0)) (docs/model.md), so the matched k solves
+  // 3 V'_F/L0 + V''_F = 3 V'_W/L0 + V''_W with, at x0 = L0/Lmax,
+  //   FENE: V' = k L0 / (1 - x0^2),  V'' = k (1 + x0^2) / (1 - x0^2)^2;
+  //   WLC (Eqs. 8-9): V' = kBT/p [1/(4 (1 - x0)^2) - 1/4 + x0],  V'' = kBT/(p Lmax) [1/(2 (1 -
+  //   x0)^3) + 1].
   p.fene_k_pN_per_nm.reset();
   const double k = core::fene_matched_k(p);
-  std::printf("[ fene ] matched k = %.6g pN/nm; tension at L0: FENE %.5g pN, WLC %.5g pN\n", k,
-              core::make_link_law(p).tension(p.L0_nm),
-              core::kernels::Wlc{kBT / p.p_nm, lmax}.tension(p.L0_nm));
-  EXPECT_NEAR(k, 0.004091, 5e-7);  // the value quoted in core/parameters.hpp
+  const double x0 = p.L0_nm / lmax;
+  const double wlc_t = kBT / p.p_nm * (0.25 / ((1 - x0) * (1 - x0)) - 0.25 + x0);
+  const double wlc_s = kBT / (p.p_nm * lmax) * (0.5 / std::pow(1 - x0, 3) + 1);
+  const double k_closed = (3 * wlc_t / p.L0_nm + wlc_s) /
+                          (3 / (1 - x0 * x0) + (1 + x0 * x0) / ((1 - x0 * x0) * (1 - x0 * x0)));
+  std::printf(
+      "[ fene ] matched k = %.6g pN/nm (closed form %.6g); tension at L0: FENE %.5g pN, "
+      "WLC %.5g pN\n",
+      k, k_closed, core::make_link_law(p).tension(p.L0_nm),
+      core::kernels::Wlc{kBT / p.p_nm, lmax}.tension(p.L0_nm));
+  EXPECT_NEAR(k / k_closed, 1.0, 1e-12);
+  // core/parameters.hpp and docs/model.md quote it to four digits: 0.004091 pN/nm.
+  EXPECT_NEAR(k_closed, 0.004091, 5e-7);
   const auto mf = core::homogenized_moduli(p), mw = core::homogenized_moduli(Parameters{});
   EXPECT_NEAR(mf.mu_uN_per_m.closed_form / mw.mu_uN_per_m.closed_form, 1.0, 1e-12);
   EXPECT_NEAR(mf.K_uN_per_m.closed_form / mw.K_uN_per_m.closed_form, 1.0, 1e-12);
