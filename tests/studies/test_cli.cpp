@@ -2,25 +2,33 @@
 // folder, parses its JSON output and checks the numbers against values computed here from the
 // paper's formulas (Eqs. 2-4, 7, 9, 15, dead loads) and from the mesh files themselves; bad input
 // must fail with a non-zero exit, a message naming the problem and no output file.
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/energy.hpp"
+#include "core/hessian.hpp"
+#include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "mesh/surface.hpp"
+#include "studies/network.hpp"
 
 namespace {
 
@@ -699,7 +707,10 @@ TEST_F(Cli, RelaxConvergesAndWritesTheShapeAndSummary) {
   for (const char* k : {"iterations", "wall_s", "area_nm2", "volume_nm3", "diameter_um",
                         "thickness_um", "energy_pN_nm"})
     EXPECT_TRUE(s.contains(k)) << k;
-  // The load stretches the cell along x: its diameter exceeds the sphere's 6.54 um.
+  // The load stretches the cell along x: its diameter exceeds the sphere's 6.54 um. How much
+  // has no closed form here: 10 pN on this soft network (p = 7.5 nm with L0 = 540 nm: mu = 1.15
+  // uN/m) is far from linear; Composition.* checks the linear response, and the three solvers'
+  // agreement below is this test's number.
   EXPECT_GT(s["diameter_um"].get<double>(), 6.6);
   // L-BFGS from the same start reaches the same energy.
   Args lbfgs = {"relax", file("sphere.ply"), "--out", file("lbfgs"), "--solver", "lbfgs"};
@@ -748,8 +759,35 @@ TEST_F(Cli, Fig4ReportsBothBendingModels) {
   EXPECT_NEAR(j["analytic"]["center_thickness_um"].get<double>(), 0.81, 1e-3);
   // The start lies on the analytic surface (to the chord error of its plaquettes).
   EXPECT_LT(j["start"]["distance_max_nm"].get<double>(), 1e-6);
+  // Eq. 14's volume in closed form: V = 4 pi R^3 int_0^1 rho sqrt(1 - rho^2) (c0 + c1 rho^2 +
+  // c2 rho^4) drho = 2 pi R^3 (2 c0/3 + 4 c1/15 + 16 c2/105), with the half-thickness
+  // coefficients of Evans & Skalak's shape (R = 3.91 um, c0 = 0.1035805, c1 = 1.001279,
+  // c2 = -0.561381).
+  const double R = 3.91;
+  const double V =
+      2 * kPi * R * R * R * (2 * 0.1035805 / 3 + 4 * 1.001279 / 15 - 16 * 0.561381 / 105);
+  EXPECT_NEAR(j["analytic"]["volume_um3"].get<double>() / V, 1.0, 1e-9);
+  // 560 junctions on the 3.27 um sphere: links of ~540 nm, so L0 is coarse-grained to them.
+  EXPECT_TRUE(j["network"]["coarse_grained"].get<bool>());
+  EXPECT_NEAR(j["network"]["L0_nm"].get<double>(), j["network"]["mean_link_nm"].get<double>(),
+              1e-9);
+  // The start: the same construction here (the level-3 network decimated to 560, mapped by
+  // equal areas), a polyhedron inscribed in Eq. 14, 1.6% short of its volume. The constraints
+  // (Eqs. 2-3, targets the start's own) hold its area and volume through the relaxation: at
+  // k_surface = k_volume = 600 the membrane's tension changes them by about 1e-4.
+  const erythro::mesh::Surface start = erythro::mesh::map_equal_area(
+      erythro::studies::sphere_network(3, 560, 1), erythro::mesh::Eq14Surface::biconcave());
+  const double A0 = erythro::mesh::total_area(start.topology, start.x);
+  const double V0 = erythro::mesh::enclosed_volume(start.topology, start.x);
+  EXPECT_NEAR(V0 * 1e-9 / V, 0.984, 0.005);
   for (const char* m : {"eq4", "eq15"}) {
     EXPECT_EQ(j[m]["stop_reason"], "residual") << m;
+    EXPECT_NEAR(j[m]["area_nm2"].get<double>() / A0, 1.0, 1e-3) << m;
+    EXPECT_NEAR(j[m]["volume_nm3"].get<double>() / V0, 1.0, 1e-3) << m;
+    // Where the relaxed shape lies has no independent expectation: at k_bend = 200 kBT the
+    // discrete Eq. 1 has two minima here, the biconcave one and a thick one without a dimple
+    // (docs/validation.md, "Paper Fig. 4"), and this coarse network ends in the thick one
+    // (centre 2.1 um against Eq. 14's 0.81) with both bending models.
     EXPECT_GT(j[m]["distance_max_nm"].get<double>(), 0.0) << m;
   }
   EXPECT_TRUE(j["eq4_vs_eq15"].contains("max_vertex_distance_nm"));
@@ -760,9 +798,16 @@ TEST_F(Cli, StretchWritesOneRowPerLoadStepAndStretchesAlongX) {
   const std::string mills =
       std::string(ERYTHRO_SOURCE_DIR) + "/studies/data/mills2004_tweezers.csv";
   // p = 5 nm: a network stiff enough that 20 pN stretches it by a few micrometres.
-  const Result r = run({"stretch", file("sphere.ply"), "--out", file("st"), "--L0", "540", "--p",
-                        "5", "--steps", "2", "--force-max", "20", "--snapshots", "20", "--quiet",
-                        "--no-plot", "--experiment", mills});
+  const Result r = run({"stretch",      file("sphere.ply"),
+                        "--out",        file("st"),
+                        "--L0",         "540",
+                        "--p",          "5",
+                        "--steps",      "4",
+                        "--force-max",  "20",
+                        "--snapshots",  "20",
+                        "--quiet",      "--no-plot",
+                        "--experiment", mills,
+                        "--residual",   "1e-8"});
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string csv = read_text(file("st/tweezers.csv"));
   std::istringstream lines(csv);
@@ -781,18 +826,39 @@ TEST_F(Cli, StretchWritesOneRowPerLoadStepAndStretchesAlongX) {
     transverse.push_back(std::stod(f[3]));
     EXPECT_EQ(f[9], "residual") << row;
   }
-  ASSERT_EQ(axial.size(), 3u);  // F = 0, 10, 20
+  ASSERT_EQ(axial.size(), 5u);  // F = 0, 5, 10, 15, 20
   // Unloaded: about the sphere of R = 3.27 um (relaxed, a little larger); loaded: longer along x,
-  // thinner across.
+  // thinner across. At these loads (strains of 10-40% on a soft network) the response is far
+  // from linear, so its size has no closed form (Composition.* checks the ramp's linear response
+  // against the elastic shell); the exact identity below checks the energy instead.
   EXPECT_NEAR(axial[0], 6.54, 0.1);
   EXPECT_NEAR(transverse[0], 6.54, 0.1);
-  EXPECT_GT(axial[1], axial[0]);
-  EXPECT_GT(axial[2], axial[1]);
-  EXPECT_LT(transverse[2], transverse[0]);
+  for (size_t k = 1; k < axial.size(); ++k) EXPECT_GT(axial[k], axial[k - 1]) << k;
+  EXPECT_LT(transverse[4], transverse[0]);
   EXPECT_TRUE(fs::exists(file("st/stretch_20pN.vtp")));
   const json j = json::parse(read_text(file("st/tweezers.json")));
-  EXPECT_EQ(j["steps"].size(), 3u);
-  EXPECT_NEAR(j["steps"][2]["force_pN"].get<double>(), 20.0, 1e-12);
+  ASSERT_EQ(j["steps"].size(), 5u);
+  EXPECT_NEAR(j["steps"][4]["force_pN"].get<double>(), 20.0, 1e-12);
+  // The equilibrium energy E*(F) = min_x [E(x) - F u . x] (u the unit loads) has dE*/dF =
+  // -u . x*(F) (the envelope theorem), and u . x* = -E_load / F from each step's load term. So
+  // E*(20) - E*(10) = -int_10^20 u . x* dF, by Simpson's rule on F = 10, 15, 20 (error h^5/90
+  // times the fourth derivative: about 1e-5 of the change here). It fails if the reported
+  // energy, the loads the solver saw and the shape are not one equilibrium.
+  auto step_energy = [&](int k, const char* term) {
+    return j["steps"][k]["energy_pN_nm"][term].get<double>();
+  };
+  auto bead = [&](int k) {
+    return -step_energy(k, "load") / j["steps"][k]["force_pN"].get<double>();
+  };
+  const double change = step_energy(4, "total") - step_energy(2, "total");
+  const double simpson = -10.0 / 6 * (bead(2) + 4 * bead(3) + bead(4));
+  EXPECT_NEAR(change / simpson, 1.0, 1e-4) << change << " vs " << simpson;
+  // u . x is the loaded sets' mean x apart; the axial diameter, their extremes apart, exceeds it
+  // by less than the depth of the two caps (each 10% of the sphere's 6.54 um diameter).
+  for (int k = 1; k <= 4; ++k) {
+    EXPECT_GT(axial[k] * 1e3, bead(k)) << k;
+    EXPECT_LT(axial[k] * 1e3 - bead(k), 2 * 654.0) << k;
+  }
   // The experiment's points inside 0-20 pN: 0, 16.5 and 19.7 pN.
   EXPECT_EQ(j["experiment"]["compared_points"], 3);
   const std::string e = read_text(file("st/experiment.csv"));
@@ -840,7 +906,10 @@ TEST_F(Cli, StretchSceneComparesBendingModelsOnTheDefaultNetwork) {
   EXPECT_EQ(eq15["parameters"]["bending"], "eq15");
   EXPECT_TRUE(eq4["coarse_grained"].get<bool>());
   EXPECT_EQ(eq4["vertices"], 500);
-  // The start is the biconcave Eq. 14 disc of diameter 7.82 um, relaxed at F = 0.
+  // The start is the biconcave Eq. 14 disc of diameter 7.82 um, relaxed at F = 0. Its relaxed
+  // size has no closed form (bending reshapes the rim of this coarse network; the paper's Fig. 4
+  // b), hence only a range; the ramp's linear response is checked against the elastic shell in
+  // Composition.*, and the two models' agreement below is the paper's Fig. 7 claim.
   const double d0 = eq4["steps"][0]["axial_um"].get<double>();
   EXPECT_GT(d0, 7.0);
   EXPECT_LT(d0, 8.2);
@@ -1014,7 +1083,13 @@ TEST_F(Cli, DeflateReachesTheTargetVolumeAndClassifiesEveryState) {
   const json& c = j["cases"][0];
   EXPECT_EQ(c["k_bend_kBT"].get<double>(), 69.0);
   EXPECT_EQ(c["inplane_scale"].get<double>(), 1.0);
-  EXPECT_THAT(c["shape"].get<std::string>(), ::testing::AnyOf("discocyte", "stomatocyte", "other"));
+  // The class of this small, fast run has no independent expectation: the paper's criterion
+  // (Eq. 17, lambda = 5.6e-5 far below lambda_d ~ 1e-3) makes the cup the ground state with the
+  // sphere as reference, but a 500-junction sphere deflated in 3 steps need not reach it (it
+  // ends a thick discocyte, 5.5 um at the rim, on both branches). The branch logic that
+  // decides it is tested with the deflation study's rework; here only that a deflated sphere is
+  // one of the two axisymmetric classes, not "other".
+  EXPECT_THAT(c["shape"].get<std::string>(), ::testing::AnyOf("discocyte", "stomatocyte"));
   for (const char* k : {"energy_pN_nm", "reduced_volume", "max_diameter_um", "max_thickness_um",
                         "center_thickness_um", "lambda_eq17", "branches"})
     EXPECT_TRUE(c.contains(k)) << k;
@@ -1022,9 +1097,18 @@ TEST_F(Cli, DeflateReachesTheTargetVolumeAndClassifiesEveryState) {
   // Reduced volume of a sphere deflated to 65%: 0.65 (the constraints are penalties, so
   // within a percent).
   EXPECT_NEAR(c["reduced_volume"].get<double>(), 0.65, 0.01);
-  // Eq. 17 at k_bend = 69 kBT with the deflation set: kappa = 8.25e-20 J, mu = 11.07 uN/m,
-  // A = 134.1 um^2.
-  EXPECT_NEAR(c["lambda_eq17"].get<double>(), 8.25e-20 / (11.07e-6 * 134.1e-12), 2e-7);
+  // Eq. 17, lambda = kappa / (mu A), from closed forms for the deflation set (p = 0.075 L0,
+  // L0 = 75 nm, Lmax = 3.17 L0, k_bend = 69 kBT, theta0 = 0; coarse-graining keeps them):
+  // kappa = k_bend / (2 sqrt 3) = 8.25e-20 J; mu = (sqrt 3 / 4)(3 V'(L0)/L0 + V''(L0)) with the
+  // WLC's V' = kBT/p [1/(4 (1 - x)^2) - 1/4 + x], V'' = kBT/(p Lmax) [1/(2 (1 - x)^3) + 1],
+  // x = 1/3.17: 11.07 uN/m; A = 134.1 um^2, the sphere's area.
+  const double p = 0.075 * 75, lmax = 3.17 * 75, x = 1 / 3.17;
+  const double tension = kBT / p * (0.25 / ((1 - x) * (1 - x)) - 0.25 + x);
+  const double stiffness = kBT / (p * lmax) * (0.5 / std::pow(1 - x, 3) + 1);
+  const double mu = std::sqrt(3.0) / 4 * (3 * tension / 75 + stiffness);  // pN/nm
+  const double kappa = 69 * kBT / (2 * std::sqrt(3.0));                   // pN nm
+  EXPECT_NEAR(mu * 1e3, 11.07, 0.005);
+  EXPECT_NEAR(c["lambda_eq17"].get<double>() / (kappa / (mu * 134.1e6)), 1.0, 1e-5);
   // Both branches: the deflation path and the biconcave start, each with its eigenvalues.
   ASSERT_GE(c["branches"].size(), 2u);
   EXPECT_EQ(c["branches"][0]["branch"], "deflation");
@@ -1045,8 +1129,15 @@ TEST_F(Cli, LinkLawFlagsAndSceneKeys) {
   // matched to the WLC's shear modulus; a FENE of twice that k is twice as stiff.
   EXPECT_NEAR(mu({"--link-law", "wlc_hardening"}) / wlc, 1.0, 1e-6);
   EXPECT_NEAR(mu({"--link-law", "fene"}) / wlc, 1.0, 1e-6);
-  const double k = 2 * 0.004091;
-  EXPECT_NEAR(mu({"--link-law", "fene", "--fene-k", exact(k)}) / wlc, 2.0, 2e-3);
+  // FENE's shear modulus is linear in k: twice the matched k, twice the WLC's. The matched k
+  // from closed forms (tests/core/test_link_laws.cpp derives it): 3 V'/L0 + V'' equal, with FENE's
+  // V' = k L0/(1 - x^2), V'' = k (1 + x^2)/(1 - x^2)^2 at x = 1/3.17, p = 7.5 nm, L0 = 75 nm.
+  const double x = 1 / 3.17, lmax = 3.17 * 75;
+  const double wlc_t = kBT / 7.5 * (0.25 / ((1 - x) * (1 - x)) - 0.25 + x);
+  const double wlc_s = kBT / (7.5 * lmax) * (0.5 / std::pow(1 - x, 3) + 1);
+  const double k =
+      (3 * wlc_t / 75 + wlc_s) / (3 / (1 - x * x) + (1 + x * x) / ((1 - x * x) * (1 - x * x)));
+  EXPECT_NEAR(mu({"--link-law", "fene", "--fene-k", exact(2 * k)}) / wlc, 2.0, 1e-6);
   // A tabulated law needs its table; a bad table names its file and line.
   const Result r = run_failing({"moduli", "--link-law", "tabulated"});
   EXPECT_THAT(r.err, HasSubstr("--link-table"));
@@ -1166,8 +1257,8 @@ TEST_F(Cli, MdSamplesTheThermostattedRunAndResumesItBitForBit) {
   const json j = json::parse(read_text(file("a/md.json")));
   EXPECT_EQ(j["steps"], 400);
   EXPECT_TRUE(j["completed"]);
-  EXPECT_NEAR(j["omega_max_dt"].get<double>(), 0.1, 1e-3);  // the time step rule
-  EXPECT_NEAR(j["mass_pN_ns2_per_nm"].get<double>(), 1e7 * 1.66053906660e-6, 1e-9);
+  const double mass = 1e7 * 1.66053906660e-6;  // 1e7 Da in pN ns^2/nm
+  EXPECT_NEAR(j["mass_pN_ns2_per_nm"].get<double>(), mass, 1e-9);
   EXPECT_EQ(j["degrees_of_freedom"], 3 * 500 - 3);
   // Started at 300 K exactly, held near it by the thermostat.
   const double T = j["averages"]["temperature_K"]["mean"].get<double>();
@@ -1198,34 +1289,126 @@ TEST_F(Cli, MdSamplesTheThermostattedRunAndResumesItBitForBit) {
       kSmallMd, {"--out", file("b"), "--steps", "600", "--resume", "--thermostat-steps", "200"}));
   EXPECT_EQ(c.status, 2);
   EXPECT_THAT(c.err, AllOf(HasSubstr("md.checkpoint"), HasSubstr("'thermostat_steps' differs")));
+
+  // The time step rule, dt = 0.1 / omega_max with omega_max^2 = lambda_max / m (docs/model.md),
+  // against the largest eigenvalue of the exact Hessian at the start, found here by a dense
+  // eigensolver (the program uses Lanczos). Unrelaxed (--relax none), the start is the generated
+  // network itself, rebuilt here as studies/cmd_md.cpp builds it: per-link reference,
+  // coarse-grained (the loads do not enter the Hessian).
+  Args unrelaxed = kSmallMd;
+  const auto relax = std::find(unrelaxed.begin(), unrelaxed.end(), "--relax");
+  ASSERT_NE(relax, unrelaxed.end());
+  *(relax + 1) = "none";
+  const Result d = run(concat(unrelaxed, {"--out", file("dt"), "--steps", "10"}));
+  ASSERT_EQ(d.status, 0) << d.err;
+  erythro::studies::NetworkSpec spec;
+  spec.level = 3;
+  spec.vertices = 500;
+  spec.shape = "biconcave";
+  erythro::core::Parameters p = erythro::core::Parameters::tweezers();
+  p.reference = erythro::core::Reference::per_link;
+  const erythro::studies::StartNetwork start = erythro::studies::make_network(spec, p.L0_nm);
+  ASSERT_TRUE(start.coarse_grain);
+  p = p.coarse_grained(start.mean_link_nm);
+  const erythro::core::Energy energy(start.surface.topology, p, start.reference);
+  erythro::core::Hessian H;
+  ASSERT_TRUE(energy.hessian(start.surface.x, H));
+  // Power iteration: the Rayleigh quotient's error falls as (lambda_i / lambda_max)^(2k),
+  // weighted by lambda_max - lambda_i, so near-degenerate top modes cost nothing.
+  Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(H.sparse.rows(), 1.0, 2.0);
+  double lambda_max = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Eigen::VectorXd Hv = H.apply(v);
+    lambda_max = v.dot(Hv) / v.dot(v);
+    v = Hv / Hv.norm();
+  }
+  const json dj = json::parse(read_text(file("dt/md.json")));
+  EXPECT_NEAR(dj["dt_ns"].get<double>() / (0.1 / std::sqrt(lambda_max / mass)), 1.0, 1e-4);
 }
 
-// Runs `args` in the background, sends `signal` once the shell test `ready` holds (polled every
-// 50 ms, at most a minute), and returns the exit status.
-int run_interrupted(const Args& args, const std::string& ready, const char* signal) {
-  std::string cmd = shell_quote(ERYTHRO_BINARY);
-  for (const auto& arg : args) cmd.append(" ").append(shell_quote(arg));
-  std::string script = cmd;
-  script.append(" 2>/dev/null & pid=$!; for i in $(seq 1200); do ")
-      .append(ready)
-      .append(" && break; sleep 0.05; done; kill -")
-      .append(signal)
-      .append(" $pid; wait $pid; echo $?");
-  FILE* pipe = ::popen(("bash -c " + shell_quote(script)).c_str(), "r");
-  if (!pipe) return -1;
-  char buf[64] = {};
-  const bool got = std::fgets(buf, sizeof buf, pipe) != nullptr;
-  ::pclose(pipe);
-  return got ? std::atoi(buf) : -1;
+// The data rows of a CSV text, split at commas.
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream lines(text);
+  std::string line;
+  std::getline(lines, line);  // header
+  while (std::getline(lines, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    rows.push_back(f);
+  }
+  return rows;
 }
 
-// Shell tests for run_interrupted: `path` exists; the CSV `path` has more than `rows` data rows.
-std::string exists(const std::string& path) {
-  return "[ -e " + shell_quote(path) + " ]";
+// Runs `args` in the background, sends `signal` once `ready()` holds (polled every 20 ms, at
+// most a minute), and returns the exit status. The run cannot get ahead of the signal: its
+// stderr is a pipe of one page that the test has filled but for `room` bytes and does not read
+// until the signal is sent, so the program blocks in its progress output (one line per load step
+// without --quiet) once it has written `room` bytes, wherever that falls, instead of racing on to
+// the end of its ramp while the test looks. `room` must hold what it writes until `ready()`.
+int run_interrupted(const Args& args, const std::function<bool()>& ready, int signal,
+                    size_t room = 4096) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) return -1;
+  ::fcntl(fds[1], F_SETPIPE_SZ, 4096);  // the smallest pipe: one page
+  const long capacity = ::fcntl(fds[1], F_GETPIPE_SZ);
+  if (capacity > static_cast<long>(room)) {
+    const std::string filler(capacity - room, '.');
+    if (::write(fds[1], filler.data(), filler.size()) != static_cast<ssize_t>(filler.size()))
+      return -1;
+  }
+  std::vector<std::string> argv_s = {ERYTHRO_BINARY};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (spawned != 0) {
+    ::close(fds[0]);
+    return -1;
+  }
+  for (int i = 0; i < 3000 && !ready(); ++i) ::usleep(20000);
+  ::kill(pid, signal);
+  // Now let it write: its remaining progress, the outputs of the steps done, its messages.
+  char buf[4096];
+  while (::read(fds[0], buf, sizeof buf) > 0) {
+  }
+  ::close(fds[0]);
+  int status = 0;
+  if (::waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
-std::string has_rows(const std::string& path, int rows) {
-  return exists(path) + " && [ $(wc -l < " + shell_quote(path) + ") -gt " +
-         std::to_string(rows + 1) + " ]";
+
+// States for run_interrupted: `path` exists; the CSV `path` has more than `rows` data rows.
+std::function<bool()> exists(const std::string& path) {
+  return [path] { return fs::exists(path); };
+}
+std::function<bool()> has_rows(const std::string& path, int rows) {
+  return [path, rows] {
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    return std::count(text.begin(), text.end(), '\n') > rows + 1;
+  };
+}
+
+// `args` without `flag` (the interrupted ramps print their progress: see run_interrupted).
+Args without(Args args, const std::string& flag) {
+  args.erase(std::remove(args.begin(), args.end(), flag), args.end());
+  return args;
+}
+
+// Room in the pipe for the stretch ramp's first line and `lines` progress lines of up to 250
+// bytes (they are about 95): it blocks after 10 to 20 lines, short of the ramp's 31.
+size_t room_for(int lines) {
+  return 200 + 250 * static_cast<size_t>(lines);
 }
 
 TEST_F(Cli, MdInterruptedKeepsItsStepsAndResumes) {
@@ -1233,7 +1416,7 @@ TEST_F(Cli, MdInterruptedKeepsItsStepsAndResumes) {
   // and exits 130; --resume then completes it.
   const std::string out = file("i");
   EXPECT_EQ(run_interrupted(concat(kSmallMd, {"--out", out, "--steps", "100000000"}),
-                            exists(out + "/md.checkpoint"), "INT"),
+                            exists(out + "/md.checkpoint"), SIGINT),
             130);
   const json j = json::parse(read_text(out + "/md.json"));
   EXPECT_TRUE(j["interrupted"]);
@@ -1287,7 +1470,25 @@ TEST_F(Cli, MdCheckDampedRunAndFireReachNewtonsMinimum) {
     // diameters within 0.1% (the time to solution is when they got there for good).
     EXPECT_LE(f[m]["residual_rms_pN"].get<double>(), 1e-5) << m;
     EXPECT_LT(std::abs(f[m]["energy_diff_kBT"].get<double>()), 1e-2) << m << f.dump();
-    EXPECT_GE(f[m]["time_to_accuracy_s"].get<double>(), 0) << m;
+    // The time to solution, recomputed from the run's own trace (damped.csv): the wall time of
+    // the first sample after the last one whose diameters are not within 1e-3 of Newton's. The
+    // start (the F = 0 shape) is outside, so it is after the start and before the end.
+    const double tta = f[m]["time_to_accuracy_s"].get<double>();
+    std::vector<std::vector<std::string>> trace;
+    for (const auto& row : csv_rows(read_text(file("c/F5pN/damped.csv"))))
+      if (row[0] == m) trace.push_back(row);
+    ASSERT_GE(trace.size(), 2u) << m;
+    const double ax = f["newton"]["axial_um"].get<double>();
+    const double tr = f["newton"]["transverse_um"].get<double>();
+    size_t first_inside = 0;
+    for (size_t i = 0; i < trace.size(); ++i)
+      if (std::abs(std::stod(trace[i][5]) - ax) > 1e-3 * ax ||
+          std::abs(std::stod(trace[i][6]) - tr) > 1e-3 * tr)
+        first_inside = i + 1;
+    ASSERT_GT(first_inside, 0u) << m << ": the start is within the accuracy";
+    ASSERT_LT(first_inside, trace.size()) << m << ": the end is not";
+    EXPECT_NEAR(tta, std::stod(trace[first_inside][2]), 1e-5 * tta + 1e-9) << m;
+    EXPECT_LE(tta, f[m]["wall_s"].get<double>()) << m;
     for (const char* d : {"axial_um", "transverse_um"})
       EXPECT_NEAR(f[m][d].get<double>(), f["newton"][d].get<double>(),
                   1e-3 * f["newton"][d].get<double>())
@@ -1322,20 +1523,6 @@ const Args kSmallRamp = {"stretch",
                          "--no-plot",
                          "--quiet"};
 
-std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream lines(text);
-  std::string line;
-  std::getline(lines, line);  // header
-  while (std::getline(lines, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
-    rows.push_back(f);
-  }
-  return rows;
-}
-
 TEST_F(Cli, StretchInterruptedKeepsItsStepsAndResumesToTheSameRamp) {
   // The ramp without interruption.
   const Result a = run(concat(kSmallRamp, {"--out", file("a"), "--snapshots", "15,30"}));
@@ -1346,7 +1533,9 @@ TEST_F(Cli, StretchInterruptedKeepsItsStepsAndResumesToTheSameRamp) {
   // the checkpoint.
   const std::string out = file("b");
   const Args b = concat(kSmallRamp, {"--out", out, "--snapshots", "15,30"});
-  ASSERT_EQ(run_interrupted(b, has_rows(out + "/tweezers.csv", 3), "INT"), 130);
+  ASSERT_EQ(run_interrupted(without(b, "--quiet"), has_rows(out + "/tweezers.csv", 3), SIGINT,
+                            room_for(4)),
+            130);
   const json j = json::parse(read_text(out + "/tweezers.json"));
   EXPECT_TRUE(j["interrupted"]);
   EXPECT_FALSE(j["completed"]);
@@ -1397,14 +1586,16 @@ TEST_F(Cli, StretchInterruptedKeepsItsStepsAndResumesToTheSameRamp) {
 TEST_F(Cli, StretchStopsOnSigtermAndResumesTwice) {
   const std::string out = file("t");
   const Args t = concat(kSmallRamp, {"--out", out});
-  ASSERT_EQ(run_interrupted(t, has_rows(out + "/tweezers.csv", 2), "TERM"), 130);
+  ASSERT_EQ(run_interrupted(without(t, "--quiet"), has_rows(out + "/tweezers.csv", 2), SIGTERM,
+                            room_for(3)),
+            130);
   const json j = json::parse(read_text(out + "/tweezers.json"));
   EXPECT_TRUE(j["interrupted"]);
   EXPECT_EQ(csv_rows(read_text(out + "/tweezers.csv")).size(), j["steps"].size());
   // A resumed run that is interrupted again resumes again.
-  ASSERT_EQ(run_interrupted(
-                concat(t, {"--resume"}),
-                has_rows(out + "/tweezers.csv", static_cast<int>(j["steps"].size()) + 2), "INT"),
+  const int done = static_cast<int>(j["steps"].size());
+  ASSERT_EQ(run_interrupted(without(concat(t, {"--resume"}), "--quiet"),
+                            has_rows(out + "/tweezers.csv", done + 2), SIGINT, room_for(4)),
             130);
   const Result r = run(concat(t, {"--resume"}));
   ASSERT_EQ(r.status, 0) << r.err;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "core/energy.hpp"
@@ -172,10 +173,16 @@ double stretched_constraint_error(double core::Parameters::*field, double value)
 }
 
 // (k_bend = 1 kBT takes Newton 700 iterations at F = 0 on this cell, 30 s: the soft membrane
-// wrinkles on the way; bench/stress_study runs it.)
+// wrinkles on the way; bench/stress_study runs it.) The area holds either way: 200 pN pulls the
+// membrane with a tension of about F / (pi D) ~ 0.013 pN/nm (D ~ 5 um, the waist), which the
+// area constraint (Eq. 3, stiffness K_s = k_surface kBT / L0^2 = 0.44 pN/nm, coarse-graining
+// keeps it) answers with dA/A ~ 0.03 at most. Bending changes the shape, not that bound.
 TEST(Stress, SoftAndStiffBendingConverge) {
-  stretched_constraint_error(&core::Parameters::k_bend_kBT, 10);
-  stretched_constraint_error(&core::Parameters::k_bend_kBT, 1e4);
+  const double soft = stretched_constraint_error(&core::Parameters::k_bend_kBT, 10);
+  const double stiff = stretched_constraint_error(&core::Parameters::k_bend_kBT, 1e4);
+  std::printf("[ area error at 200 pN ] k_bend = 10 kBT: %.3g; 1e4 kBT: %.3g\n", soft, stiff);
+  EXPECT_LT(soft, 0.03);
+  EXPECT_LT(stiff, 0.03);
 }
 
 TEST(Stress, SoftAndStiffAreaConstraintConverge) {
