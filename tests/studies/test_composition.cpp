@@ -164,7 +164,7 @@ TEST(Composition, TheShellModeSumWithoutBendingIsMembraneTheory) {
 TEST(Composition, SmallLoadsStoreHalfTheirWorkWithTheShellsCompliance) {
   // 0.05 and 0.1 pN: strains of 1e-3. A sphere with its area and volume both held cannot
   // change shape at second order (it is the isoperimetric optimum), so its response stiffens
-  // once dR/R ~ sqrt(mu / (k_V R^2)) ~ 0.03 (1 pN); 0.1 pN stays far below.
+  // once dR/R ~ sqrt(K / (k_V R^4)), a few percent (1 pN); 0.1 pN stays far below.
   const double F = 0.1;
   const Ramp r = ramp(F, test_support::temp_path("ramp"));
   ASSERT_TRUE(r.result.converged);
