@@ -30,12 +30,12 @@ constexpr double kPi = 3.14159265358979323846;
 
 // ---- the elastic sphere under the paper's end loads ------------------------------------------
 //
-// Radius R, polar angle theta from +x, mu = cos theta. The N+- = 0.05 N junctions nearest the
+// Radius R, polar angle theta from +x, m = cos theta. The N+- = 0.05 N junctions nearest the
 // poles carry +-F/N+- along x; junctions spread evenly over the area make that a traction
-// +-t e_x on the polar caps |mu| > c, 1 - c = 0.1 (5% of the area each), t = F / (2 pi R^2
-// (1 - c)). With e_x = mu n - sin theta e_theta its normal part is p_r = t |mu| on both caps
+// +-t e_x on the polar caps |m| > c, 1 - c = 0.1 (5% of the area each), t = F / (2 pi R^2
+// (1 - c)). With e_x = m n - sin theta e_theta its normal part is p_r = t |m| on both caps
 // and its tangential part, a gradient grad chi, has chi(theta) = R int_0^theta p_theta: chi =
-// -t R (1 - mu) on the north cap, -t R (1 - c) between the caps, -t R (1 + mu) on the south.
+// -t R (1 - m) on the north cap, -t R (1 - c) between the caps, -t R (1 + m) on the south.
 //
 // Linear shell on a sphere: displacement w n + grad psi (axisymmetric, so poloidal), strain
 // e = grad grad psi + (w/R) I, curvature change tr b = -(lap w + 2w/R^2); energy
