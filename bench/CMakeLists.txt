@@ -18,3 +18,6 @@ target_link_libraries(runtime_vs_error PRIVATE erythro_studies)
 
 add_executable(stress_study stress_study.cpp)
 target_link_libraries(stress_study PRIVATE erythro_studies)
+
+add_executable(newton_paths newton_paths.cpp)
+target_link_libraries(newton_paths PRIVATE erythro_studies)

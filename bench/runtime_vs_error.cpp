@@ -12,7 +12,8 @@
 //
 //   build/bench/runtime_vs_error DIR [GROUP...]
 //
-// GROUP: reference, newton, steps, lbfgs, fire, cgmd, moduli (all of them if none). Results
+// GROUP: reference, newton, steps, lbfgs, fire, cgmd, moduli, accuracy (all but accuracy if
+// none). Results
 // accumulate in DIR/runs.json, rewritten atomically after every run; a run already there is not
 // repeated, so the groups may be run one at a time and an interrupted study goes on where it
 // stopped. DIR/moduli.csv: the coarse-grained parameters of every network and the moduli the
@@ -21,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -31,6 +33,7 @@
 #include "core/moduli.hpp"
 #include "mesh/atomic_file.hpp"
 #include "studies/network.hpp"
+#include "studies/observables.hpp"
 #include "studies/tweezers.hpp"
 
 using namespace erythro;
@@ -108,12 +111,112 @@ Start make_start(const Network& n) {
   return s;
 }
 
+// The "accuracy" group: the certified ending's error estimates against the true errors. Each run
+// ramps 0 to 200 pN in 4 steps under one stopping rule (an accuracy, or a residual as in the
+// other groups); after every step its state is copied and continued by Newton to 1e-9 pN RMS,
+// the minimum that state belongs to (the cell has metastable minima below 150 pN, so a tight
+// run of its own could end in another), and the diameters' true errors are taken against it.
+// The ramp goes on from the loose state. DIR/accuracy.json, rewritten after every run.
+void accuracy_study(const std::string& dir, const std::function<const Start&(const std::string&)>& start_of) {
+  const std::string file = dir + "/accuracy.json";
+  nlohmann::json all = nlohmann::json::array();
+  if (std::filesystem::exists(file)) all = nlohmann::json::parse(std::ifstream(file));
+  std::set<std::string> done;
+  for (const auto& r : all) done.insert(r.at("key").get<std::string>());
+  struct Rule {
+    std::string network, solver, kind;
+    double value;
+  };
+  std::vector<Rule> rules;
+  for (const char* net : {"L3", "L4", "L5"})
+    for (double a : {1e-2, 1e-3, 1e-4, 1e-5, 1e-6}) rules.push_back({net, "newton", "accuracy", a});
+  for (const char* net : {"L3", "L4"})
+    for (double a : {1e-2, 1e-3, 1e-4}) rules.push_back({net, "lbfgs", "accuracy", a});
+  for (double a : {1e-2, 1e-3}) rules.push_back({"L3", "fire", "accuracy", a});
+  for (const char* net : {"L3", "L4", "L5"})
+    for (double r : {1e-1, 1e-2, 1e-3}) rules.push_back({net, "newton", "residual", r});
+  for (const char* net : {"L3", "L4"})
+    for (double r : {1e-1, 1e-2, 1e-3}) rules.push_back({net, "lbfgs", "residual", r});
+  for (const Rule& rule : rules) {
+    char key[128];
+    std::snprintf(key, sizeof key, "%s/%s/%s/%g", rule.network.c_str(), rule.solver.c_str(),
+                  rule.kind.c_str(), rule.value);
+    if (done.count(key)) continue;
+    const Start& s = start_of(rule.network);
+    const std::vector<core::PointLoad> unit = core::tweezers_loads(s.net.surface.x, 1.0);
+    studies::Stopping stop;
+    if (rule.kind == "residual") stop.accuracy = 0, stop.residual_pN = rule.value;
+    else stop.accuracy = rule.value;
+    studies::Stopping tight;
+    tight.accuracy = 0;
+    tight.residual_pN = 1e-9;
+    mesh::Points x = s.net.surface.x;
+    minimizers::Newton newton, polish;
+    nlohmann::json points = nlohmann::json::array();
+    double wall = 0;
+    bool converged = true;
+    for (int k = 0; k <= 4; ++k) {
+      std::vector<core::PointLoad> loads = unit;
+      for (auto& l : loads) l.force *= 50.0 * k;
+      const core::Energy energy(s.net.surface.topology, s.params, s.net.reference, loads);
+      const studies::CellGoal goal(energy, studies::CellGoal::Set::tweezers, unit);
+      studies::RelaxSettings rs;
+      rs.solver = studies::solver_from_string(rule.solver);
+      rs.goal = &goal;
+      rs.tolerances.max_iterations = 100000000;
+      rs.tolerances.max_wall_s = 600;
+      stop.apply_to(rs);
+      const auto t0 = Clock::now();
+      const minimizers::Report r = studies::relax(energy, x, rs, &newton);
+      wall += std::chrono::duration<double>(Clock::now() - t0).count();
+      converged = converged && minimizers::converged(r);
+      mesh::Points y = x;
+      studies::RelaxSettings ts;
+      ts.goal = &goal;
+      ts.tolerances.max_iterations = 100000;
+      tight.apply_to(ts);
+      const minimizers::Report t = studies::relax(energy, y, ts, &polish);
+      const studies::Diameters d = studies::tweezers_diameters(x, unit),
+                               e = studies::tweezers_diameters(y, unit);
+      auto est = [&](const char* name) {
+        for (const auto& q : r.estimates)
+          if (q.name == name) return nlohmann::json(q.error);
+        return nlohmann::json();
+      };
+      points.push_back({{"force_pN", 50.0 * k},
+                        {"axial_um", d.axial_um},
+                        {"axial_err_um", est("axial_um")},
+                        {"axial_true_um", e.axial_um},
+                        {"transverse_um", d.transverse_um},
+                        {"transverse_err_um", est("transverse_um")},
+                        {"transverse_true_um", e.transverse_um},
+                        {"minimum", minimizers::to_string(r.minimum)},
+                        {"stop", minimizers::to_string(r.stop)},
+                        {"reference_stop", minimizers::to_string(t.stop)},
+                        {"residual_rms_pN", r.residual_rms_pN},
+                        {"wall_s", r.wall_s}});
+    }
+    all.push_back({{"key", key},
+                   {"network", rule.network},
+                   {"vertices", s.net.surface.topology.num_vertices()},
+                   {"solver", rule.solver},
+                   {"rule", rule.kind},
+                   {"value", rule.value},
+                   {"wall_s", wall},
+                   {"converged", converged},
+                   {"points", points}});
+    write_atomically(file, [&](std::ostream& os) { os << all.dump(1) << '\n'; });
+    std::printf("%-28s %7.1f s  %s\n", key, wall, converged ? "converged" : "NOT CONVERGED");
+    std::fflush(stdout);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(
-        stderr, "usage: runtime_vs_error DIR [reference|newton|steps|lbfgs|fire|cgmd|moduli]...\n");
+        stderr, "usage: runtime_vs_error DIR [reference|newton|steps|lbfgs|fire|cgmd|moduli|accuracy]...\n");
     return 2;
   }
   const std::string dir = argv[1];
@@ -136,6 +239,10 @@ int main(int argc, char** argv) {
   };
 
   for (const std::string& group : groups) {
+    if (group == "accuracy") {
+      accuracy_study(dir, start_of);
+      continue;
+    }
     if (group == "moduli") {
       // The coarse-graining rule of docs/model.md, checked numerically: the moduli measured
       // from each level's parameters.

@@ -115,7 +115,7 @@ Outcome relax_case(const mesh::Topology& top, mesh::Points& x, const mesh::Point
       o.result = "FAILED";
       o.reason = "non-finite result after: " + r.message;
       o.ok = false;
-    } else if (minimizers::converged(r.stop)) {
+    } else if (minimizers::converged(r)) {
       const std::string crossing = studies::self_intersection(top, x);
       if (!crossing.empty()) {
         // Reported by the program itself (relax_summary's self_intersecting; `erythro relax`

@@ -2,9 +2,11 @@
 add_library(erythro_minimizers
   problem.cpp
   solver.cpp
+  hessian_factor.cpp
   newton.cpp
   lbfgs.cpp
   stability.cpp
+  certify.cpp
   cgmd.cpp
   fire.cpp)
 target_include_directories(erythro_minimizers PUBLIC ${PROJECT_SOURCE_DIR})

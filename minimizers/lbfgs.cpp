@@ -30,6 +30,13 @@ struct State {
 
 double objective(unsigned n, const double* xp, double* grad, void* data) {
   State& s = *static_cast<State*>(data);
+  // NLopt checks its evaluation limit and a forced stop only between line searches: past the
+  // budget the problem is not evaluated again, and the trial point is refused.
+  if (s.opt && s.evaluations >= s.options->tolerances.max_iterations) {
+    nlopt_force_stop(s.opt);
+    if (grad) std::fill(grad, grad + n, 0.0);
+    return std::numeric_limits<double>::infinity();
+  }
   s.x = Eigen::Map<const Eigen::VectorXd>(xp, n);
   const double f = s.problem->value(s.x, &s.g);
   ++s.evaluations;
@@ -50,6 +57,7 @@ double objective(unsigned n, const double* xp, double* grad, void* data) {
       nlopt_force_stop(s.opt);
     }
   }
+  if (s.opt && s.evaluations >= tol.max_iterations) nlopt_force_stop(s.opt);
   if (s.options->progress && s.evaluations % s.options->progress_every == 0) {
     const Residual r = residual(s.best_g);
     s.options->progress({s.evaluations, s.best_f, r.rms, r.max, 0.0, since(s.start)});

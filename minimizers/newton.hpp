@@ -1,45 +1,67 @@
 #pragma once
 // Newton's method with a sparse Cholesky factorization (CHOLMOD), for equilibrium shapes.
 //
-// Each step solves (H + lm I) d = -g, H = S + U C U^T the Hessian (S sparse, U C U^T the
-// low-rank part of the global terms), by conjugate gradients preconditioned with the exact
-// inverse of that matrix at an earlier iterate: S + lm I factorized by CHOLMOD (supernodal; the
-// symbolic analysis is done once per sparsity pattern and reused across iterations and calls,
-// e.g. load steps), the low-rank part applied by the Sherman-Morrison-Woodbury formula. The
-// factor is refreshed only when CG needs more than max_pcg_iterations: on the 28,673-junction
-// network one factorization costs as much as ~35 preconditioned CG iterations (the hinges
-// couple second neighbours, which makes the factor dense). Right after a refresh CG converges
-// in one iteration.
+// H = S + U C U^T is the exact Hessian (S sparse, U C U^T the low-rank part of the global
+// terms). The linear algebra is conjugate gradients on H, preconditioned by the exact inverse
+// of H + shift I at an earlier iterate (a HessianFactor: CHOLMOD supernodal LL^T of S + shift I,
+// the symbolic analysis done once per sparsity pattern and reused across iterations and calls,
+// e.g. load steps; the low-rank part by Sherman-Morrison-Woodbury). The factor is refreshed only
+// when CG needs more than max_pcg_iterations: on the 28,673-junction network one factorization
+// costs as much as ~35 preconditioned CG iterations (the hinges couple second neighbours, which
+// makes the factor dense). Right after a refresh CG converges in one iteration.
 //
-// The shift lm (relative to the mean diagonal entry of S) has a floor that only makes the
-// rigid-body modes of a free cell factorizable (three translations, and three rotations
-// without loads); the gradient has no component along them. Where the exact Hessian is not
-// positive definite (saddle regions, compressed links), lm grows x100 (Levenberg-Marquardt)
-// and shrinks x10 per step afterwards. Past max_exact_shift the step is the Newton step of the
-// convex approximation (core::HessianKind::convex). A backtracking line search takes only
-// feasible steps (Problem::max_step) and needs the Armijo decrease. A full step is also tried
-// at twice the length; the 1/A and 1/(1 - x) walls of Eqs. 7 and 9 make Newton steps short
-// near slivers. Near convergence, where energy differences reach rounding level, it accepts a
-// step that lowers the force residual.
+// Two globalizations (docs/model.md, "Newton's method"; docs/performance.md compares them):
+// - trust_region (default): Steihaug-Toint truncated CG on the exact H in the norm of the
+//   preconditioner, ||s||_M <= Delta. Negative curvature met by CG is followed to the region's
+//   boundary, so saddle regions are crossed by the curvature they have instead of by shifting
+//   it away; the factor is kept across iterations (any positive-definite M will do: where S is
+//   not positive definite at a refresh, the convex approximation's factor is used). Delta grows
+//   x2 after a good step on the boundary and shrinks to ||s||_M / 4 after a poor one.
+// - levenberg_marquardt: CG on H + lm I with a line search; where H + lm I is not positive
+//   definite lm grows x100 (a refactorization each), past max_exact_shift the step is the
+//   Newton step of the convex approximation (core::HessianKind::convex).
+// Both take only feasible steps (Problem::max_step), accept at rounding level a step that
+// lowers the force residual, and try an accepted full Newton step at twice its length (the 1/A
+// and 1/(1 - x) walls of Eqs. 7 and 9 make Newton steps short near slivers).
+//
+// Stopping: on the tolerances (minimizers/solver.hpp). The decrement and the goal's error
+// estimates are checked with the Newton correction of the iterate (the CG solution, when it is
+// an interior, exact-Hessian step); the certified ending (minimizers/certify.hpp) then checks
+// them again with an exact factorization at the final state.
 #include <Eigen/Core>
 #include <memory>
 
+#include "minimizers/hessian_factor.hpp"
 #include "minimizers/problem.hpp"
 #include "minimizers/solver.hpp"
 
 namespace erythro::minimizers {
 
 enum class HessianChoice { automatic, exact, convex };
+enum class Globalization { trust_region, levenberg_marquardt };
 
 struct NewtonOptions {
   Tolerances tolerances;
+  Globalization globalization = Globalization::trust_region;
   HessianChoice hessian = HessianChoice::automatic;
-  // Floor of the shift lm, relative to the mean diagonal entry of S.
+  // Floor of the shift, relative to the mean diagonal entry of S: makes the rigid-body null
+  // modes factorizable (the gradient has no component along them).
   double shift_floor = 1e-9;
-  // Largest shift of the exact Hessian (relative) before the convex approximation is used.
+  // Levenberg-Marquardt: largest shift of the exact Hessian (relative) before the convex
+  // approximation is used.
   double max_exact_shift = 1e-3;
   // PCG iterations per Newton step before the preconditioning factorization is refreshed.
   int max_pcg_iterations = 20;
+  // Trust region (docs/performance.md, "Newton on non-convex paths", measured these): a step
+  // goes at most this fraction of the way to the domain's boundary ...
+  double boundary_fraction = 0.5;
+  // ... is halved up to this many times before the region shrinks ...
+  int backtracks = 4;
+  // ... and a good step on the boundary grows the region by this factor.
+  double radius_growth = 4;
+  // Shifts of the exact Hessian tried for the preconditioner (1e-6, 1e-4, 1e-2 of its mean
+  // diagonal) before the convex approximation, where S + floor I is not positive definite.
+  int preconditioner_shifts = 3;
   double armijo = 1e-4;
   int max_backtracks = 40;
   ProgressCallback progress;
@@ -64,6 +86,7 @@ class Newton {
     Eigen::VectorXd at;
     double shift = 0;  // absolute
     core::HessianKind kind = core::HessianKind::exact;
+    bool positive_part = true;  // only the positive part of the low-rank term
   };
   Preconditioner preconditioner() const;
   // Factorizes `problem`'s Hessian at p.at again. The Hessian must be that of the problem p was
@@ -71,8 +94,15 @@ class Newton {
   // erythro::Error if the factorization fails or p.at has the wrong size.
   void restore(const Problem& problem, const Preconditioner& p);
 
+  // The factor Newton preconditions with, handed to the certified ending to factorize the
+  // exact Hessian at x (minimizers/certify.hpp): the next minimize() then starts from that
+  // factor, exact at its start (a load step changes only terms linear in x), and the symbolic
+  // analysis is shared.
+  HessianFactor& factor_at(const Eigen::VectorXd& x);
+
  private:
   struct Factor;
+  struct Run;
   NewtonOptions options_;
   std::unique_ptr<Factor> factor_;
 };

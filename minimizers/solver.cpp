@@ -1,7 +1,9 @@
 #include "minimizers/solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 
+#include "core/units.hpp"
 #include "minimizers/problem.hpp"
 
 namespace erythro::minimizers {
@@ -10,6 +12,8 @@ const char* to_string(StopReason r) {
   switch (r) {
     case StopReason::residual:
       return "residual";
+    case StopReason::accuracy:
+      return "accuracy";
     case StopReason::energy_change:
       return "energy_change";
     case StopReason::max_iterations:
@@ -22,8 +26,33 @@ const char* to_string(StopReason r) {
       return "infeasible_start";
     case StopReason::solver_failure:
       return "solver_failure";
+    case StopReason::saddle:
+      return "saddle";
   }
   return "?";
+}
+
+const char* to_string(Minimum m) {
+  switch (m) {
+    case Minimum::unverified:
+      return "unverified";
+    case Minimum::verified:
+      return "verified";
+    case Minimum::saddle:
+      return "saddle";
+  }
+  return "?";
+}
+
+bool correction_met(const Tolerances& tol, const std::vector<Estimate>& estimates,
+                    double decrement_pN_nm) {
+  if (tol.decrement_kBT > 0 && !(decrement_pN_nm <= tol.decrement_kBT * core::units::kBT))
+    return false;
+  if (tol.goal && tol.accuracy_rel > 0)
+    for (const Estimate& e : estimates)
+      if (!(std::abs(e.error) <= tol.accuracy_rel * std::max(std::abs(e.value), e.scale)))
+        return false;
+  return true;
 }
 
 Report finish_run(Report r, StopReason why, std::string message, double energy,

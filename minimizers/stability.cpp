@@ -2,7 +2,6 @@
 
 #include <Spectra/SymEigsShiftSolver.h>
 
-#include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <algorithm>
@@ -13,6 +12,7 @@
 #include <string>
 
 #include "mesh/error.hpp"
+#include "minimizers/hessian_factor.hpp"
 
 namespace erythro::minimizers {
 
@@ -27,133 +27,89 @@ std::string num(double v) {
 }
 
 // The shift-inverted operator, in Spectra's interface: op(b) = P (P H P - sigma I)^-1 P b on
-// range(P), P = I - Q Q^T (see stability.hpp). B = H - sigma I = K + Ut diag(s) Ut^T, K = S -
-// sigma I factorized by CHOLMOD, U C U^T = Ut diag(s) Ut^T with s = +-1 (C diagonalized, its null
-// part dropped, |eigenvalues|^(1/2) folded into Ut: the Woodbury matrix below is then well
-// scaled). Woodbury: B^-1 = K^-1 - W M^-1 W^T with W = K^-1 Ut, M = diag(s) + Ut^T W.
+// range(P), P = I - Q Q^T (see stability.hpp), through a HessianFactor of H - sigma I.
 class ShiftInvert {
  public:
   using Scalar = double;
-  enum class Status { ok, not_positive_definite, above_spectrum };
-
-  ShiftInvert(const core::Hessian& H, const Eigen::MatrixXd& Q) : H_(H), Q_(Q) {
-    llt_.cholmod().print = 0;  // a failed factorization is handled (a lower shift), not printed
-    if (H.U.cols() > 0) {
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (H.C + H.C.transpose()));
-      const Eigen::VectorXd& e = es.eigenvalues();
-      const double big = e.cwiseAbs().maxCoeff();
-      std::vector<int> keep;
-      for (int i = 0; i < e.size(); ++i)
-        if (std::abs(e[i]) > 1e-14 * big) keep.push_back(i);
-      Ut_.resize(H.U.rows(), static_cast<int>(keep.size()));
-      s_.resize(static_cast<int>(keep.size()));
-      for (int j = 0; j < static_cast<int>(keep.size()); ++j) {
-        const double ev = e[keep[j]];
-        Ut_.col(j) = std::sqrt(std::abs(ev)) * (H.U * es.eigenvectors().col(keep[j]));
-        s_[j] = ev > 0 ? 1.0 : -1.0;
-      }
-    }
-  }
-  ShiftInvert(const ShiftInvert&) = delete;
-  ShiftInvert& operator=(const ShiftInvert&) = delete;
-
-  // Factorizes at sigma and checks by inertia that sigma is below the spectrum of P H P on
-  // range(P). With K positive definite (LL^T exists), Sylvester's law of inertia through the
-  // Schur complements of [[K, Ut], [Ut^T, -diag(s)]] and [[B, Q], [Q^T, 0]] gives
-  //   neg(B) = pos(M) - pos(diag(s)),   neg(P H P - sigma I on range(P)) = neg(B) + pos(G) - r,
-  // G = Q^T B^-1 Q (r x r). A (near-)singular M or G (B or the restricted operator singular to
-  // rounding) counts as above the spectrum too.
-  Status factorize(double sigma) {
-    if (!analysed_) {
-      llt_.analyzePattern(H_.sparse);
-      analysed_ = true;
-    }
-    llt_.setShift(-sigma);
-    llt_.factorize(H_.sparse);
-    if (llt_.info() != Eigen::Success) return Status::not_positive_definite;
-    sigma_ = sigma;
-    int negative = 0;
-    // Positive eigenvalues of a small symmetric matrix and its inverse; -1 if near-singular.
-    auto inertia = [](const Eigen::MatrixXd& A, Eigen::MatrixXd& inverse) {
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (A + A.transpose()));
-      const Eigen::VectorXd& e = es.eigenvalues();
-      if (!e.allFinite() || e.cwiseAbs().minCoeff() <= 1e-13 * e.cwiseAbs().maxCoeff()) return -1;
-      inverse = es.eigenvectors() * e.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
-      return static_cast<int>((e.array() > 0).count());
-    };
-    if (Ut_.cols() > 0) {
-      W_ = llt_.solve(Ut_);
-      const Eigen::MatrixXd M = Eigen::MatrixXd(s_.asDiagonal()) + Ut_.transpose() * W_;
-      const int pos = inertia(M, Minv_);
-      if (pos < 0) return Status::above_spectrum;
-      negative += pos - static_cast<int>((s_.array() > 0).count());
-    }
-    if (Q_.cols() > 0) {
-      Y_ = apply_Binv(Q_);
-      const int pos = inertia(Q_.transpose() * Y_, Ginv_);
-      if (pos < 0) return Status::above_spectrum;
-      negative += pos - static_cast<int>(Q_.cols());
-    }
-    return negative > 0 ? Status::above_spectrum : Status::ok;
-  }
-
-  Eigen::Index rows() const { return H_.sparse.rows(); }
+  explicit ShiftInvert(const HessianFactor& factor) : factor_(factor) {}
+  Eigen::Index rows() const { return factor_.rows(); }
   // Spectra sets the shift it was given; the factorization is already at it.
-  void set_shift(double sigma) {
-    if (sigma != sigma_)
+  void set_shift(double sigma) const {
+    if (sigma != -factor_.shift())
       throw Error("stability: shift-invert operator factorized at another shift");
   }
   void perform_op(const double* in, double* out) const {
     const Eigen::Index n = rows();
-    Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(in, n);
-    if (Q_.cols() > 0) b -= Q_ * (Q_.transpose() * b);
-    Eigen::VectorXd y = apply_Binv(b);
-    if (Q_.cols() > 0) {
-      y -= Y_ * (Ginv_ * (Q_.transpose() * y));
-      y -= Q_ * (Q_.transpose() * y);  // exact arithmetic leaves y in range(P) already
-    }
-    Eigen::Map<Eigen::VectorXd>(out, n) = y;
+    Eigen::Map<Eigen::VectorXd>(out, n) =
+        factor_.solve_projected(Eigen::Map<const Eigen::VectorXd>(in, n));
   }
 
  private:
-  Eigen::MatrixXd apply_Binv(const Eigen::MatrixXd& r) const {
-    Eigen::MatrixXd y = llt_.solve(r);
-    if (Ut_.cols() > 0) y -= W_ * (Minv_ * (W_.transpose() * r));
-    return y;
-  }
-
-  const core::Hessian& H_;
-  const Eigen::MatrixXd& Q_;
-  Eigen::MatrixXd Ut_;
-  Eigen::VectorXd s_;
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Upper> llt_;
-  bool analysed_ = false;
-  double sigma_ = 0;
-  Eigen::MatrixXd W_, Minv_, Y_, Ginv_;
+  const HessianFactor& factor_;
 };
 
 }  // namespace
 
-Eigen::MatrixXd rigid_modes(const Eigen::VectorXd& x, bool rotations) {
+Eigen::MatrixXd rigid_modes(const Eigen::VectorXd& x, const std::vector<Eigen::Vector3d>& axes) {
   const Eigen::Index n = x.size(), nv = n / 3;
   if (n % 3 != 0 || nv < 3) throw Error("rigid modes: positions must be 3N, N >= 3");
-  const int r = rotations ? 6 : 3;
+  const int r = 3 + static_cast<int>(axes.size());
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, r);
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (Eigen::Index v = 0; v < nv; ++v) centroid += x.segment<3>(3 * v);
   centroid /= static_cast<double>(nv);
   for (Eigen::Index v = 0; v < nv; ++v) {
     for (int c = 0; c < 3; ++c) R(3 * v + c, c) = 1.0;
-    if (rotations) {
-      const Eigen::Vector3d d = x.segment<3>(3 * v) - centroid;
-      for (int c = 0; c < 3; ++c) R.block<3, 1>(3 * v, 3 + c) = Eigen::Vector3d::Unit(c).cross(d);
-    }
+    const Eigen::Vector3d d = x.segment<3>(3 * v) - centroid;
+    for (size_t a = 0; a < axes.size(); ++a) R.block<3, 1>(3 * v, 3 + a) = axes[a].cross(d);
   }
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(R);
   const Eigen::VectorXd diag = qr.matrixQR().topRows(r).diagonal().cwiseAbs();
   if (!(diag.minCoeff() > 1e-12 * diag.maxCoeff()))
     throw Error("rigid modes: the positions are collinear, the rotations are not independent");
   return qr.householderQ() * Eigen::MatrixXd::Identity(n, r);
+}
+
+Eigen::MatrixXd rigid_modes(const Eigen::VectorXd& x, bool rotations) {
+  if (!rotations) return rigid_modes(x, std::vector<Eigen::Vector3d>{});
+  return rigid_modes(
+      x, {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()});
+}
+
+std::vector<Eigen::Vector3d> free_rotation_axes(const core::Energy& energy) {
+  const std::vector<core::PointLoad>& loads = energy.loads();
+  if (loads.empty())
+    return {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
+  // Dead loads all along one axis a leave the rotations about a free: f . (a x d) = 0.
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  for (const auto& l : loads)
+    if (l.force.norm() > axis.norm()) axis = l.force;
+  if (axis.norm() == 0)
+    return {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
+  axis.normalize();
+  for (const auto& l : loads)
+    if (l.force.cross(axis).norm() > 1e-12 * l.force.norm()) return {};
+  return {axis};
+}
+
+Eigen::MatrixXd free_rigid_modes(const Problem& problem, const Eigen::VectorXd& x,
+                                 RigidModes which) {
+  const int n = problem.dimension();
+  switch (which) {
+    case RigidModes::automatic: {
+      const auto* ep = dynamic_cast<const EnergyProblem*>(&problem);
+      if (!ep)
+        throw Error("stability: RigidModes::automatic needs an EnergyProblem; say which modes");
+      return rigid_modes(x, free_rotation_axes(ep->energy()));
+    }
+    case RigidModes::none:
+      return Eigen::MatrixXd(n, 0);
+    case RigidModes::translations:
+      return rigid_modes(x, false);
+    case RigidModes::translations_and_rotations:
+      return rigid_modes(x, true);
+  }
+  return Eigen::MatrixXd(n, 0);
 }
 
 Eigenpairs lowest_eigenpairs(const Problem& problem, const Eigen::VectorXd& x, int count,
@@ -164,23 +120,7 @@ Eigenpairs lowest_eigenpairs(const Problem& problem, const Eigen::VectorXd& x, i
     throw Error("stability: the configuration has " + std::to_string(x.size()) +
                 " coordinates, the problem " + std::to_string(n));
   const auto* energy_problem = dynamic_cast<const EnergyProblem*>(&problem);
-  bool translations = true, rotations = false;
-  switch (o.rigid) {
-    case RigidModes::automatic:
-      if (!energy_problem)
-        throw Error("stability: RigidModes::automatic needs an EnergyProblem; say which modes");
-      rotations = energy_problem->energy().loads().empty();
-      break;
-    case RigidModes::none:
-      translations = false;
-      break;
-    case RigidModes::translations:
-      break;
-    case RigidModes::translations_and_rotations:
-      rotations = true;
-      break;
-  }
-  const Eigen::MatrixXd Q = translations ? rigid_modes(x, rotations) : Eigen::MatrixXd(n, 0);
+  const Eigen::MatrixXd Q = free_rigid_modes(problem, x, o.rigid);
   const int r = static_cast<int>(Q.cols()), dim = n - r;
   const int ncv = o.ncv > 0 ? o.ncv : std::min(std::max(2 * count + 1, count + 20), dim);
   if (count < 1 || ncv <= count || ncv > dim)
@@ -200,8 +140,7 @@ Eigenpairs lowest_eigenpairs(const Problem& problem, const Eigen::VectorXd& x, i
     throw Error("stability: the Hessian is not finite at this configuration");
 
   Eigenpairs out;
-  out.rigid_modes = r;
-  ShiftInvert op(H, Q);
+  HessianFactor factor;
   const double mean_diag = [&] {
     const double m = H.sparse.diagonal().cwiseAbs().mean();
     return m > 0 ? m : 1.0;
@@ -209,17 +148,35 @@ Eigenpairs lowest_eigenpairs(const Problem& problem, const Eigen::VectorXd& x, i
   // Lower the shift until the factorization exists and the inertia puts sigma below the
   // (non-rigid) spectrum.
   double sigma = -o.initial_shift * mean_diag;
-  ShiftInvert::Status status = ShiftInvert::Status::not_positive_definite;
-  for (int attempt = 0; attempt < o.max_shift_tries; ++attempt, sigma *= 10) {
-    ++out.factorizations;
-    if ((status = op.factorize(sigma)) == ShiftInvert::Status::ok) break;
-  }
-  if (status != ShiftInvert::Status::ok)
+  bool below = false;
+  for (int attempt = 0; attempt < o.max_shift_tries; ++attempt, sigma *= 10)
+    if ((below = factor.factorize(H, -sigma, Q) && factor.negative_eigenvalues() == 0)) break;
+  if (!below)
     throw Error("stability: no shift down to " + num(sigma / 10) +
                 " pN/nm lies below the spectrum with a positive-definite S - sigma I (" +
-                std::to_string(out.factorizations) + " factorizations)");
-  out.shift = sigma;
+                std::to_string(factor.factorizations()) + " factorizations)");
+  out = lanczos_lowest(H, factor, Q, count, o);
+  out.factorizations = factor.factorizations();
+  out.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return out;
+}
 
+Eigenpairs lanczos_lowest(const core::Hessian& H, const HessianFactor& factor,
+                          const Eigen::MatrixXd& Q, int count, const StabilityOptions& o) {
+  const auto t_start = Clock::now();
+  const int n = static_cast<int>(H.sparse.rows());
+  const int r = static_cast<int>(Q.cols()), dim = n - r;
+  const int ncv =
+      o.ncv > 0 ? std::min(o.ncv, dim) : std::min(std::max(2 * count + 1, count + 20), dim);
+  if (count < 1 || ncv <= count)
+    throw Error("stability: " + std::to_string(count) + " eigenpairs with a Lanczos basis of " +
+                std::to_string(ncv) + " asked in a space of dimension " + std::to_string(dim) +
+                " (need 1 <= count < ncv <= dimension)");
+  const double sigma = -factor.shift();
+  Eigenpairs out;
+  out.rigid_modes = r;
+  out.shift = sigma;
+  ShiftInvert op(factor);
   Spectra::SymEigsShiftSolver<ShiftInvert> eigs(op, count, ncv, sigma);
   Eigen::VectorXd v0(n);
   std::mt19937_64 rng(o.seed);

@@ -11,6 +11,8 @@
     python3 scripts/plot.py md-check DIR   # DIR/md_check.png: CGMD against Newton
     python3 scripts/plot.py runtime-vs-error DIR  # DIR/runtime_vs_error.png and summary.md
                                            # from DIR/runs.json (bench/runtime_vs_error)
+    python3 scripts/plot.py accuracy DIR   # DIR/accuracy.png and accuracy.md from
+                                           # DIR/accuracy.json (runtime_vs_error DIR accuracy)
 
 erythro runs this itself at the end of a study (unless --no-plot); it needs only python3 and
 matplotlib (Debian: python3-matplotlib, installed by scripts/setup.sh).
@@ -655,10 +657,92 @@ def runtime_vs_error(d):
     save(fig, os.path.join(d, "runtime_vs_error.png"))
 
 
+def accuracy(d):
+    """The certified ending's error estimates against the true errors (bench/runtime_vs_error,
+    group accuracy): estimate against truth per diameter and step, and the accuracy asked
+    against the accuracy achieved."""
+    with open(os.path.join(d, "accuracy.json")) as f:
+        runs = json.load(f)
+    pts = []  # (run, force, name, relative true error, relative estimate)
+    for r in runs:
+        for p in r["points"]:
+            for q in ("axial", "transverse"):
+                est = p[q + "_err_um"]
+                true = p[q + "_true_um"]
+                if est is None:
+                    continue
+                pts.append((r, p["force_pN"], q, (true - p[q + "_um"]) / true, est / true))
+    floor = 1e-11  # the reference's own rounding (Newton to 1e-9 pN)
+    cmp = [x for x in pts if abs(x[3]) > floor]
+    ratios = [x[4] / x[3] for x in cmp]
+    inside = sum(0.3 <= r <= 3 for r in ratios)
+    colors = {"newton": "C0", "lbfgs": "C1", "fire": "C2"}
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    ax = axes[0]
+    for (r, F, q, t, e) in cmp:
+        ax.loglog(abs(t), abs(e), "o" if r["rule"] == "accuracy" else "s", ms=3.5,
+                  color=colors.get(r["solver"], "k"), mfc="none" if e * t < 0 else None,
+                  alpha=0.8)
+    lo = min(abs(x[3]) for x in cmp) / 2
+    hi = max(abs(x[3]) for x in cmp) * 2
+    ax.plot([lo, hi], [lo, hi], "k-", lw=1)
+    ax.plot([lo, hi], [0.3 * lo, 0.3 * hi], "k:", lw=0.8)
+    ax.plot([lo, hi], [3 * lo, 3 * hi], "k:", lw=0.8, label="0.3 to 3 times")
+    for s_, c in colors.items():
+        ax.plot([], [], "o", color=c, label=s_)
+    ax.plot([], [], "o", color="gray", label="stopped on --accuracy")
+    ax.plot([], [], "s", color="gray", label="stopped on --residual")
+    ax.set_xlabel("true relative error of a diameter (against its minimum)")
+    ax.set_ylabel("estimated relative error")
+    ax.set_title("%d of %d estimates within 0.3-3 of the truth" % (inside, len(ratios)))
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3, which="both")
+    ax = axes[1]
+    rows = []
+    for r in runs:
+        if r["rule"] != "accuracy":
+            continue
+        worst = max(abs((p[q + "_true_um"] - p[q + "_um"]) / p[q + "_true_um"])
+                    for p in r["points"] for q in ("axial", "transverse"))
+        rows.append((r, worst))
+        ax.loglog(r["value"], max(worst, floor), "o", color=colors.get(r["solver"], "k"),
+                  ms=5, alpha=0.8)
+    ax.plot([1e-7, 2e-2], [1e-7, 2e-2], "k-", lw=1, label="achieved = asked")
+    ax.axhline(floor, color="gray", lw=0.5, ls=":")
+    ax.set_xlabel("accuracy asked (--accuracy)")
+    ax.set_ylabel("largest true relative error of the diameters over the ramp")
+    ax.set_title("requested against achieved accuracy")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    fig.suptitle("Error estimates of the certified ending, tweezers ramps 0-200 pN")
+    save(fig, os.path.join(d, "accuracy.png"))
+    lines = ["| network | solver | rule | value | steps | largest true rel. error | ratios "
+             "estimate/true (min-max) | wall s |", "|---|---|---|---|---|---|---|---|"]
+    for r in runs:
+        rs = [x[4] / x[3] for x in cmp if x[0] is r]
+        worst = max(abs((p[q + "_true_um"] - p[q + "_um"]) / p[q + "_true_um"])
+                    for p in r["points"] for q in ("axial", "transverse"))
+        lines.append("| %s | %s | %s | %g | %d | %.2e | %s | %.1f |" % (
+            r["network"], r["solver"], r["rule"], r["value"], len(r["points"]), worst,
+            "%.3f-%.3f" % (min(rs), max(rs)) if rs else "-", r["wall_s"]))
+    lines.append("")
+    lines.append("%d of %d estimates within 0.3-3 of the true error (true error above %g); "
+                 "ratios from %.3f to %.3f, median %.3f." % (
+                     inside, len(ratios), floor, min(ratios), max(ratios),
+                     sorted(ratios)[len(ratios) // 2]))
+    met = sum(w <= r["value"] for r, w in rows)
+    lines.append("%d of %d accuracy-rule runs achieved the accuracy asked." % (met, len(rows)))
+    tmp = os.path.join(d, "accuracy.md.tmp")
+    with open(tmp, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(tmp, os.path.join(d, "accuracy.md"))
+    print("\n".join(lines[-2:]))
+
+
 def main(argv):
     kinds = {"tweezers": tweezers, "sections": sections, "deflation": deflation,
              "network": network, "md": md, "md-check": md_check,
-             "runtime-vs-error": runtime_vs_error}
+             "runtime-vs-error": runtime_vs_error, "accuracy": accuracy}
     if len(argv) != 3 or argv[1] not in kinds:
         print(__doc__, file=sys.stderr)
         return 2

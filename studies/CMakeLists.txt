@@ -11,6 +11,7 @@ add_library(erythro_studies
   md_check.cpp
   mesh_units.cpp
   network.cpp
+  observables.cpp
   relax.cpp
   report.cpp
   scene.cpp

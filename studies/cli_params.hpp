@@ -9,6 +9,7 @@
 
 #include "core/parameters.hpp"
 #include "studies/network.hpp"
+#include "studies/relax.hpp"
 #include "studies/scene.hpp"
 
 namespace erythro::studies {
@@ -79,6 +80,21 @@ class NetworkFlags {
 void add_network_input_options(CLI::App& app, std::string& reference_mesh, double& tweezers_force);
 // --reference-mesh alone (for commands that set the load themselves).
 void add_reference_mesh_option(CLI::App& app, std::string& reference_mesh);
+
+// How the relaxations stop (studies::Stopping): --accuracy, --residual, --decrement and
+// --no-verify, over the scene's `<table>.accuracy`, `.residual_pN`, `.decrement_kBT` and
+// `.verify`. A residual given (flag or scene) without an accuracy switches the accuracy rule off.
+class StoppingFlags {
+ public:
+  void add_to(CLI::App& app);
+  // `table`: the study's scene table ("stretch", "deflate", ...); empty: no scene keys.
+  Stopping resolve(const Scene& scene, const std::string& table) const;
+
+ private:
+  Stopping values_;
+  bool no_verify_ = false;
+  std::map<std::string, CLI::Option*> options_;
+};
 
 // A CLI11 check that a number is finite and > 0, with a readable message ("out of range: must
 // be positive (<what>)"); CLI11's own PositiveNumber prints the largest double.

@@ -19,11 +19,11 @@ Action add_deflate_command(CLI::App& app) {
     std::vector<double> k_bend_values;
     int level = 6, vertices = 28673, steps = 10;
     uint64_t seed = 1;
-    double residual = 1e-4;
     bool quiet = false, no_plot = false, no_stability = false, dry_run = false;
     std::map<std::string, CLI::Option*> opt;
     ParameterFlags flags{"deflation"};
     MeshUnitFlags units;
+    StoppingFlags stopping;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -52,9 +52,7 @@ Action add_deflate_command(CLI::App& app) {
                      ->check(CLI::Range(1, 10000));
   opt["solver"] = cmd->add_option("--solver", o->solver, "newton, lbfgs, fire or cgmd [newton]")
                       ->check(CLI::IsMember(solver_names()));
-  opt["residual"] =
-      cmd->add_option("--residual", o->residual, "RMS force residual per step (pN) [1e-4]")
-          ->check(positive("--residual"));
+  o->stopping.add_to(*cmd);
   cmd->add_flag("--no-stability", o->no_stability, "skip the Hessian eigenvalues (and Eq. 17)");
   cmd->add_flag("--no-plot", o->no_plot, "no PNG figure");
   cmd->add_flag("--dry-run", o->dry_run,
@@ -92,7 +90,7 @@ Action add_deflate_command(CLI::App& app) {
     ds.critical_bisections =
         static_cast<int>(scene.integer("deflate.critical_bisections").value_or(4));
     std::string solver = scene.string("deflate.solver").value_or("newton");
-    double residual = scene.number("deflate.residual_pN").value_or(1e-4);
+    const Stopping stopping = o->stopping.resolve(scene, "deflate");
     ds.final_residual_pN = scene.number("deflate.final_residual_pN").value_or(1e-7);
     if (!(ds.final_residual_pN > 0))
       throw Error(scene.where("deflate.final_residual_pN", "deflate") +
@@ -102,7 +100,6 @@ Action add_deflate_command(CLI::App& app) {
     if (given("k_bend")) k_values = o->k_bend_values;
     if (given("steps")) ds.steps = o->steps;
     if (given("solver")) solver = o->solver;
-    if (given("residual")) residual = o->residual;
     if (o->no_stability) ds.stability = false;
     if (o->no_plot) plot = false;
     core::Parameters params = o->flags.resolve(scene);
@@ -126,7 +123,7 @@ Action add_deflate_command(CLI::App& app) {
         throw Error(scene.where("deflate.k_bend_kBT", "deflate") +
                     ": deflate.k_bend_kBT values must be positive");
     ds.relax.solver = solver_from_string(solver);
-    ds.relax.tolerances.residual_rms_pN = residual;
+    stopping.apply_to(ds.relax);
     ds.progress = !o->quiet;
     std::vector<DeflationCase> cases;
     for (double k : k_values) cases.push_back({k, 1.0});
@@ -144,7 +141,7 @@ Action add_deflate_command(CLI::App& app) {
                                 {"steps", ds.steps},
                                 {"stability", ds.stability},
                                 {"solver", solver},
-                                {"residual_pN", residual},
+                                {"stopping", stopping.to_json()},
                                 {"final_residual_pN", ds.final_residual_pN}};
       std::printf("%s\n", spec.with_units(j).dump(2).c_str());
       return 0;
@@ -169,6 +166,7 @@ Action add_deflate_command(CLI::App& app) {
                              {"coarse_grained", start.coarse_grain},
                              {"parameters", to_json(params)},
                              {"steps", ds.steps},
+                             {"stopping", stopping.to_json()},
                              {"final_volume_fraction", ds.final_volume_fraction}};
     header.update(spec.units_json());
     if (!scene.empty()) header["scene"] = scene.path();

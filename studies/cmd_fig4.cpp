@@ -52,11 +52,11 @@ Action add_fig4_command(CLI::App& app) {
     std::string out, mesh;
     int level = 6, vertices = 28673;
     uint64_t seed = 1;
-    double residual = 1e-6;
     std::string solver = "newton";
     bool quiet = false;
     ParameterFlags flags;
     MeshUnitFlags units;
+    StoppingFlags stopping;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -76,8 +76,7 @@ Action add_fig4_command(CLI::App& app) {
                   "erythro generate (the paper's Fig. 4 a)")
       ->check(CLI::ExistingFile);
   o->units.add_to(*cmd);
-  cmd->add_option("--residual", o->residual, "RMS force residual to converge to (pN) [1e-6]")
-      ->check(positive("--residual"));
+  o->stopping.add_to(*cmd);
   cmd->add_option("--solver", o->solver, "newton, lbfgs, fire or cgmd [newton]")
       ->check(CLI::IsMember(solver_names()));
   cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
@@ -144,7 +143,7 @@ Action add_fig4_command(CLI::App& app) {
       mesh::Points x = start.x;
       RelaxSettings settings;
       settings.solver = solver_from_string(o->solver);
-      settings.tolerances.residual_rms_pN = o->residual;
+      o->stopping.resolve(Scene(), "").apply_to(settings);
       if (!o->quiet) settings.log = &std::cerr;
       if (!o->quiet) std::cerr << "fig4: relaxing with " << core::to_string(model) << " bending\n";
       const minimizers::Report r = relax(energy, x, settings);
@@ -159,7 +158,7 @@ Action add_fig4_command(CLI::App& app) {
       mesh::write_ply(stem + ".ply", out);
       mesh::write_vtp(stem + ".vtp", out, {{"distance_to_eq14_nm", 1, f.per_vertex}});
       relaxed.push_back(x);
-      if (!minimizers::converged(r.stop))
+      if (!minimizers::converged(r))
         throw Error("fig4: the " + std::string(core::to_string(model)) +
                     " relaxation did not converge: " + r.message);
     }

@@ -204,7 +204,7 @@ Action add_md_command(CLI::App& app) {
       if (!o->quiet)
         std::fprintf(stderr, "md: Newton relaxation (%s): %s, %d iterations, %.1f s\n",
                      relax_mode.c_str(), r.message.c_str(), r.iterations, r.wall_s);
-      if (!minimizers::converged(r.stop))
+      if (!minimizers::converged(r))
         throw Error("md: the Newton relaxation of the start did not converge: " + r.message);
     }
     const MdResult res = run_md(energy, start.surface, run, o->out, o->resume, fingerprint);

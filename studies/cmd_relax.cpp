@@ -16,12 +16,13 @@ namespace erythro::studies {
 
 Action add_relax_command(CLI::App& app) {
   struct Options {
-    std::string mesh, reference_mesh, out, solver = "newton";
+    std::string mesh, reference_mesh, out, solver = "newton", newton = "trust-region";
     double tweezers_force = 0;
     RelaxSettings settings;
     bool quiet = false;
     ParameterFlags flags;
     MeshUnitFlags units;
+    StoppingFlags stopping;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -36,11 +37,13 @@ Action add_relax_command(CLI::App& app) {
                   "newton (CHOLMOD), lbfgs (NLopt), fire (damped MD) or cgmd (the paper's damped "
                   "CGMD, T0 = 0) [newton]")
       ->check(CLI::IsMember(solver_names()));
+  cmd->add_option("--newton", o->newton,
+                  "Newton's globalization: trust-region (Steihaug-Toint CG) or "
+                  "levenberg-marquardt (line search) [trust-region]")
+      ->check(CLI::IsMember({"trust-region", "levenberg-marquardt"}));
   add_network_input_options(*cmd, o->reference_mesh, o->tweezers_force);
   auto& tol = o->settings.tolerances;
-  cmd->add_option("--residual", tol.residual_rms_pN,
-                  "converged when the RMS vertex force is at most this (pN) [1e-6]")
-      ->check(positive("--residual"));
+  o->stopping.add_to(*cmd);
   cmd->add_option("--residual-max", tol.residual_max_pN,
                   "... and the largest vertex force at most this (pN) [no limit]")
       ->check(positive("--residual-max"));
@@ -70,11 +73,16 @@ Action add_relax_command(CLI::App& app) {
                   core::describe_infeasibility(energy, s.x));
     std::filesystem::create_directories(o->out);
     RelaxSettings settings = o->settings;
+    const Stopping stopping = o->stopping.resolve(Scene(), "");
+    stopping.apply_to(settings);
     settings.solver = solver_from_string(o->solver);
+    if (o->newton == "levenberg-marquardt")
+      settings.globalization = minimizers::Globalization::levenberg_marquardt;
     if (!o->quiet) settings.log = &std::cerr;
     const minimizers::Report r = relax(energy, s.x, settings);
     nlohmann::json j = relax_summary(energy, s.x, r);
     j["mesh"] = o->mesh;
+    j["stopping"] = stopping.to_json();
     j.update(units.to_json());
     const std::string dir = o->out + "/";
     mesh::write_ply(dir + "relaxed.ply", s);
@@ -85,14 +93,19 @@ Action add_relax_command(CLI::App& app) {
                     {{"force_pN", 3, {force.data(), force.data() + force.size()}}});
     write_atomically(dir + "summary.json", [&](std::ostream& os) { os << j.dump(2) << '\n'; });
     std::cerr << r.solver << ": " << r.message << " after " << r.iterations << " iterations, "
-              << r.wall_s << " s; wrote " << dir << "relaxed.ply, relaxed.vtp, summary.json\n";
+              << r.wall_s << " s; minimum " << minimizers::to_string(r.minimum) << " ("
+              << r.minimum_note << "); wrote " << dir << "relaxed.ply, relaxed.vtp, summary.json\n";
     if (j["self_intersecting"].get<bool>()) {
       // Converged or not, a shape that passes through itself is no cell: say so, and exit 4.
       std::cerr << "relax: the relaxed shape is not a cell: "
                 << j["self_intersection"].get<std::string>() << "\n";
       return 4;
     }
-    return minimizers::converged(r.stop) ? 0 : 4;  // 4: ran, but did not converge
+    // 4: ran, but did not end at a verified minimum (not converged, a saddle, or unverified).
+    if (!minimizers::converged(r))
+      std::cerr << "relax: no verified minimum: " << r.message
+                << (r.minimum_note.empty() ? "" : " (" + r.minimum_note + ")") << "\n";
+    return minimizers::converged(r) ? 0 : 4;
   };
 }
 

@@ -26,7 +26,7 @@ namespace erythro::studies {
 Action add_stretch_command(CLI::App& app) {
   struct Options {
     std::string mesh, reference_mesh, out, scene, solver = "newton", experiment, shape;
-    double force_max = 200, residual = 1e-4;
+    double force_max = 200;
     int steps = 10, level = 6, vertices = 28673;
     uint64_t seed = 1;
     std::vector<double> snapshots;
@@ -35,6 +35,7 @@ Action add_stretch_command(CLI::App& app) {
     std::map<std::string, CLI::Option*> opt;
     ParameterFlags flags;
     MeshUnitFlags units;
+    StoppingFlags stopping;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -61,9 +62,7 @@ Action add_stretch_command(CLI::App& app) {
           ->delimiter(',');
   opt["solver"] = cmd->add_option("--solver", o->solver, "newton, lbfgs, fire or cgmd [newton]")
                       ->check(CLI::IsMember(solver_names()));
-  opt["residual"] =
-      cmd->add_option("--residual", o->residual, "RMS force residual per step (pN) [1e-4]")
-          ->check(positive("--residual"));
+  o->stopping.add_to(*cmd);
   opt["reference_mesh"] = cmd->add_option("--reference-mesh", o->reference_mesh,
                                           "geometry that sets the desired area and volume and "
                                           "the per-link reference [the mesh itself]");
@@ -115,7 +114,7 @@ Action add_stretch_command(CLI::App& app) {
     rs.steps = static_cast<int>(scene.integer("stretch.steps").value_or(10));
     rs.snapshots_pN = scene.numbers("stretch.snapshots_pN").value_or(std::vector<double>{});
     std::string solver = scene.string("stretch.solver").value_or("newton");
-    double residual = scene.number("stretch.residual_pN").value_or(1e-4);
+    const Stopping stopping = o->stopping.resolve(scene, "stretch");
     std::string experiment_file = scene.file("stretch.experiment").value_or("");
     std::vector<std::string> models =
         scene.strings("stretch.bending_models").value_or(std::vector<std::string>{});
@@ -124,7 +123,6 @@ Action add_stretch_command(CLI::App& app) {
     if (given("steps")) rs.steps = o->steps;
     if (given("snapshots")) rs.snapshots_pN = o->snapshots;
     if (given("solver")) solver = o->solver;
-    if (given("residual")) residual = o->residual;
     if (given("experiment")) experiment_file = o->experiment;
     if (given("bending_models")) models = o->bending_models;
     if (o->no_plot) plot = false;
@@ -133,9 +131,6 @@ Action add_stretch_command(CLI::App& app) {
                   ": stretch.force_max_pN must be positive");
     if (rs.steps < 1)
       throw Error(scene.where("stretch.steps", "stretch") + ": stretch.steps must be at least 1");
-    if (!(residual > 0))
-      throw Error(scene.where("stretch.residual_pN", "stretch") +
-                  ": stretch.residual_pN must be positive");
     for (const std::string& m : models)
       if (m != "eq4" && m != "eq15")
         throw Error(scene.where("stretch.bending_models", "stretch") +
@@ -148,7 +143,7 @@ Action add_stretch_command(CLI::App& app) {
     scene.check_known();  // every key of the scene is one of the above
     if (spec.generated() && !reference_chosen) params.reference = core::Reference::per_link;
     rs.relax.solver = solver_from_string(solver);
-    rs.relax.tolerances.residual_rms_pN = residual;
+    stopping.apply_to(rs.relax);
     rs.progress = !o->quiet;
     // Read first: a bad file fails before any computation.
     const std::vector<TweezersPoint> experiment =
@@ -162,7 +157,7 @@ Action add_stretch_command(CLI::App& app) {
           {"steps", rs.steps},
           {"snapshots_pN", rs.snapshots_pN},
           {"solver", solver},
-          {"residual_pN", residual},
+          {"stopping", stopping.to_json()},
           {"bending_models", models},
           {"experiment", experiment_file},
           {"experiment_points", experiment.size()}};
@@ -202,7 +197,7 @@ Action add_stretch_command(CLI::App& app) {
                                           {"steps", rs.steps},
                                           {"snapshots_pN", rs.snapshots_pN},
                                           {"solver", solver},
-                                          {"residual_pN", residual},
+                                          {"stopping", stopping.to_json()},
                                           {"mesh_input", spec.units_json()}};
       RampResult r =
           tweezers_ramp(start.surface, start.reference, p, rs, dir, o->resume, fingerprint);

@@ -53,7 +53,7 @@ struct State {
   Eigen::VectorXd eigenvalues;
   Eigen::VectorXd lowest_mode;    // eigenvector of the lowest eigenvalue, if known
   std::string self_intersection;  // "" unless the shape passes through itself
-  bool converged() const { return minimizers::converged(report.stop); }
+  bool converged() const { return minimizers::converged(report); }
   bool unstable() const { return stability_known && eigenvalues.size() && eigenvalues[0] < 0; }
   // A state that can be an answer: converged, not unstable, and a cell. A shape that passes
   // through itself can be a minimum of Eq. 1, which has no self-contact term, but is no cell.

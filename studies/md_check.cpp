@@ -69,7 +69,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
   {
     const core::Energy e(start.topology, params, reference);
     const minimizers::Report r = relax(e, x0, rs, &newton);
-    if (!minimizers::converged(r.stop))
+    if (!minimizers::converged(r))
       throw Error("md-check: the relaxation at F = 0 did not converge: " + r.message);
     if (s.progress)
       std::fprintf(stderr, "md-check: relaxed at F = 0 in %d Newton steps, %.1f s\n", r.iterations,
@@ -107,7 +107,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
                           {"energy_pN_nm", rn.energy},
                           {"iterations", rn.iterations},
                           {"wall_s", rn.wall_s},
-                          {"converged", minimizers::converged(rn.stop)}}}};
+                          {"converged", minimizers::converged(rn)}}}};
     std::snprintf(line, sizeof line, "%g,newton,%.10g,0,%.10g,0,%.12g,%d,%.6g,%.6g\n", F,
                   dn.axial_um, dn.transverse_um, rn.energy, rn.iterations, rn.wall_s, rn.wall_s);
     csv << line;

@@ -2,12 +2,15 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "mesh/error.hpp"
 #include "mesh/self_intersection.hpp"
+#include "minimizers/certify.hpp"
 #include "minimizers/fire.hpp"
 #include "minimizers/lbfgs.hpp"
+#include "studies/observables.hpp"
 #include "studies/report.hpp"
 
 namespace erythro::studies {
@@ -39,6 +42,20 @@ const std::vector<std::string>& solver_names() {
   return names;
 }
 
+void Stopping::apply_to(RelaxSettings& s) const {
+  s.tolerances.accuracy_rel = accuracy;
+  s.tolerances.residual_rms_pN = residual_pN;
+  s.tolerances.decrement_kBT = decrement_kBT;
+  s.certify.verify = verify;
+}
+
+nlohmann::json Stopping::to_json() const {
+  return {{"accuracy", accuracy},
+          {"residual_pN", std::isfinite(residual_pN) ? nlohmann::json(residual_pN) : nullptr},
+          {"decrement_kBT", decrement_kBT},
+          {"verify", verify}};
+}
+
 minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const RelaxSettings& s,
                          minimizers::Newton* newton) {
   const minimizers::EnergyProblem problem(energy);
@@ -63,50 +80,98 @@ minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const Rela
       // exception leaves x unchanged.
       if (poll_stop && s.stop()) throw RelaxStopped();
     };
-  minimizers::Report r;
-  if (s.solver == SolverKind::newton) {
-    minimizers::Newton local;
-    minimizers::Newton& solver = newton ? *newton : local;
-    solver.options().tolerances = s.tolerances;
-    solver.options().progress = progress;
-    r = solver.minimize(problem, v);
-  } else if (s.solver == SolverKind::fire) {
-    minimizers::FireOptions o;
-    o.tolerances = s.tolerances;
-    o.progress = progress;
-    o.progress_every = 1000;
-    r = minimizers::fire(problem, v, o);
-  } else if (s.solver == SolverKind::cgmd) {
-    minimizers::DampedCgmdOptions o;
-    o.tolerances = s.tolerances;
-    o.progress = progress;
-    o.progress_every = 1000;
-    r = minimizers::damped_cgmd(problem, v, o);
-  } else {
-    minimizers::LbfgsOptions o;
-    o.tolerances = s.tolerances;
-    o.memory = s.lbfgs_memory;
-    o.progress = progress;
-    o.progress_every = 500;
-    r = minimizers::lbfgs(problem, v, o);
+  minimizers::Newton local;
+  minimizers::Newton& solver = newton ? *newton : local;
+  minimizers::Minimizer m{name, {}, s.solver == SolverKind::newton, {}};
+  switch (s.solver) {
+    case SolverKind::newton:
+      m.run = [&](const minimizers::Problem& p, Eigen::VectorXd& y,
+                  const minimizers::Tolerances& t) {
+        solver.options().tolerances = t;
+        solver.options().globalization = s.globalization;
+        solver.options().progress = progress;
+        return solver.minimize(p, y);
+      };
+      m.factor_at = [&](const Eigen::VectorXd& y) -> minimizers::HessianFactor& {
+        return solver.factor_at(y);
+      };
+      break;
+    case SolverKind::fire:
+      m.run = [&](const minimizers::Problem& p, Eigen::VectorXd& y,
+                  const minimizers::Tolerances& t) {
+        minimizers::FireOptions o;
+        o.tolerances = t;
+        o.progress = progress;
+        o.progress_every = 1000;
+        return minimizers::fire(p, y, o);
+      };
+      break;
+    case SolverKind::cgmd:
+      m.run = [&](const minimizers::Problem& p, Eigen::VectorXd& y,
+                  const minimizers::Tolerances& t) {
+        minimizers::DampedCgmdOptions o;
+        o.tolerances = t;
+        o.progress = progress;
+        o.progress_every = 1000;
+        return minimizers::damped_cgmd(p, y, o);
+      };
+      break;
+    case SolverKind::lbfgs:
+      m.run = [&](const minimizers::Problem& p, Eigen::VectorXd& y,
+                  const minimizers::Tolerances& t) {
+        minimizers::LbfgsOptions o;
+        o.tolerances = t;
+        o.memory = s.lbfgs_memory;
+        o.progress = progress;
+        o.progress_every = 500;
+        return minimizers::lbfgs(p, y, o);
+      };
+      break;
   }
+  const CellGoal shape(energy, CellGoal::Set::shape);
+  minimizers::Tolerances tol = s.tolerances;
+  tol.goal = s.goal ? s.goal : &shape;
+  minimizers::CertifyOptions co = s.certify;
+  if (s.log && !co.log)
+    co.log = [&s, name](const std::string& what) { *s.log << name << ": " << what << "\n"; };
+  const minimizers::Report r = minimizers::minimize_certified(problem, v, m, tol, co);
   x = minimizers::points(v);
   return r;
 }
 
-ShapeMetrics shape_metrics(const mesh::Topology& topology, const mesh::Points& x) {
+std::pair<int, int> farthest_pair(const mesh::Points& x) {
+  const int n = static_cast<int>(x.cols());
+  double best = -1;
+  std::pair<int, int> pair{0, 0};
+#pragma omp parallel
+  {
+    double b = -1;
+    std::pair<int, int> p{0, 0};
+#pragma omp for schedule(dynamic, 64) nowait
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        if (const double d = (x.col(i) - x.col(j)).squaredNorm(); d > b) b = d, p = {i, j};
+#pragma omp critical
+    if (b > best || (b == best && p < pair)) best = b, pair = p;
+  }
+  return pair;
+}
+
+ShapeMetrics shape_metrics(const mesh::Topology& topology, const mesh::Points& x, bool diameter,
+                           const Eigen::Vector3d* given_axis) {
   ShapeMetrics m;
   const int n = static_cast<int>(x.cols());
   if (n == 0) return m;
   const Eigen::Vector3d c = x.rowwise().mean();
   const Eigen::Matrix3Xd d = x.colwise() - c;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d * d.transpose());
-  const Eigen::Vector3d axis = es.eigenvectors().col(0);  // smallest eigenvalue: shortest axis
-  double dmax2 = 0;
-#pragma omp parallel for reduction(max : dmax2) schedule(dynamic, 64)
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j) dmax2 = std::max(dmax2, (x.col(i) - x.col(j)).squaredNorm());
-  m.diameter_um = std::sqrt(dmax2) * 1e-3;
+  // The smallest eigenvalue's: the shortest axis.
+  const Eigen::Vector3d axis = given_axis ? *given_axis : Eigen::Vector3d(es.eigenvectors().col(0));
+  m.axis = axis;
+  if (diameter) {
+    const auto [i, j] = farthest_pair(x);
+    m.diameter_um = (x.col(i) - x.col(j)).norm() * 1e-3;
+  }
   const Eigen::VectorXd h = axis.transpose() * d;  // height of each vertex along the axis
   m.thickness_um = (h.maxCoeff() - h.minCoeff()) * 1e-3;
   // Where the axis line c + t axis crosses the triangles (Moller-Trumbore, t per crossing).
@@ -134,11 +199,25 @@ ShapeMetrics shape_metrics(const mesh::Topology& topology, const mesh::Points& x
   return m;
 }
 
+namespace {
+// JSON has no NaN: an unknown number is null.
+nlohmann::json nan_as_null(double v) {
+  return std::isnan(v) ? nlohmann::json() : nlohmann::json(v);
+}
+}  // namespace
+
 nlohmann::json report_json(const minimizers::Report& r) {
   return {{"solver", r.solver},
           {"stop_reason", minimizers::to_string(r.stop)},
           {"message", r.message},
-          {"converged", minimizers::converged(r.stop)},
+          {"converged", minimizers::converged(r)},
+          {"minimum", minimizers::to_string(r.minimum)},
+          {"minimum_note", r.minimum_note},
+          {"lowest_eigenvalue_pN_per_nm", nan_as_null(r.lowest_eigenvalue)},
+          {"curvature_threshold_pN_per_nm", r.curvature_threshold},
+          {"escapes", r.escapes},
+          {"refinements", r.refinements},
+          {"decrement_kBT", nan_as_null(r.decrement_kBT)},
           {"iterations", r.iterations},
           {"evaluations", r.evaluations},
           {"factorizations", r.factorizations},
@@ -149,7 +228,8 @@ nlohmann::json report_json(const minimizers::Report& r) {
            {{"assembly", r.time.assembly},
             {"factorization", r.time.factorization},
             {"solve", r.time.solve},
-            {"line_search", r.time.line_search}}}};
+            {"line_search", r.time.line_search},
+            {"certificate", r.time.certificate}}}};
 }
 
 nlohmann::json relax_summary(const core::Energy& energy, const mesh::Points& x,
@@ -163,6 +243,7 @@ nlohmann::json relax_summary(const core::Energy& energy, const mesh::Points& x,
   j["diameter_um"] = m.diameter_um;
   j["thickness_um"] = m.thickness_um;
   j["center_thickness_um"] = m.center_thickness_um;
+  add_estimates(j, r.estimates);
   const std::string crossing = self_intersection(energy.topology(), x);
   j["self_intersecting"] = !crossing.empty();
   if (!crossing.empty()) j["self_intersection"] = crossing;

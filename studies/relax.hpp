@@ -3,6 +3,7 @@
 // relaxed shape is reported by.
 #include <exception>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "core/energy.hpp"
 #include "mesh/surface.hpp"
+#include "minimizers/certify.hpp"
 #include "minimizers/newton.hpp"
 #include "minimizers/solver.hpp"
 
@@ -24,7 +26,18 @@ const std::vector<std::string>& solver_names();  // "newton", "lbfgs", "fire", "
 
 struct RelaxSettings {
   SolverKind solver = SolverKind::newton;
+  // Newton's globalization (minimizers/newton.hpp): trust region (default) or the
+  // Levenberg-Marquardt line search it replaced, kept for comparison.
+  minimizers::Globalization globalization = minimizers::Globalization::trust_region;
+  // When a relaxation is converged (minimizers/solver.hpp): the force residual, the Newton
+  // decrement, and tolerances.accuracy_rel > 0 for the goal's error estimates. Its goal is
+  // ignored: relax sets it to `goal`.
   minimizers::Tolerances tolerances;
+  // The observables whose error estimates every relaxation reports (and, with accuracy_rel,
+  // stops on); null: the cell's shape (CellGoal::Set::shape of the energy).
+  const minimizers::Goal* goal = nullptr;
+  // The certified ending: verification, its threshold, escapes from saddles, refinements.
+  minimizers::CertifyOptions certify;
   int lbfgs_memory = 10;
   std::ostream* log = nullptr;  // progress lines, if set
   // If set, polled after each Newton iteration (FIRE: every 1000 steps; L-BFGS: not at all, as
@@ -33,13 +46,27 @@ struct RelaxSettings {
   std::function<bool()> stop;
 };
 
+// How a study's relaxations stop (docs/cli.md, "Stopping and certification"), the same for
+// every study: by default when every reported observable's error estimate is below 1e-4 of its
+// value, at a verified local minimum. A residual given alone replaces the accuracy rule.
+struct Stopping {
+  double accuracy = 1e-4;  // relative, on the error estimates (0: off)
+  double residual_pN = std::numeric_limits<double>::infinity();  // RMS force residual (inf: off)
+  double decrement_kBT = 0;                                      // Newton decrement (0: off)
+  bool verify = true;  // the second-order check; false: outputs say "unverified"
+  void apply_to(RelaxSettings& settings) const;
+  nlohmann::json to_json() const;  // {"accuracy", "residual_pN", "decrement_kBT", "verify"}
+};
+
 // Thrown by relax when RelaxSettings::stop says so; x is then as it was before the call.
 struct RelaxStopped : std::exception {
   const char* what() const noexcept override { return "relaxation stopped"; }
 };
 
-// Relaxes x in place. A Newton solver may be passed to reuse its symbolic factorization across
-// calls (load steps).
+// Relaxes x in place, with the certified ending (minimizers/certify.hpp): the report says
+// whether the end state is a verified minimum, with its lowest eigenvalue and the goal's error
+// estimates. A Newton solver may be passed to reuse its symbolic factorization across calls
+// (load steps).
 minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const RelaxSettings& settings,
                          minimizers::Newton* newton = nullptr);
 
@@ -54,8 +81,15 @@ struct ShapeMetrics {
   double diameter_um = 0, thickness_um = 0, center_thickness_um = 0;
   double dimple_depth_um = 0, dimple_asymmetry = 0;
   int center_crossings = 0;
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();  // the shortest principal axis (unit)
 };
-ShapeMetrics shape_metrics(const mesh::Topology& topology, const mesh::Points& x);
+// `diameter` false: leave diameter_um 0 (it costs O(N^2)). With `axis`, the thickness and the
+// centre line are taken along it instead of the shortest principal axis (an error estimate
+// holds the axis of the state it estimates: a sphere's is arbitrary, and would jump).
+ShapeMetrics shape_metrics(const mesh::Topology& topology, const mesh::Points& x,
+                           bool diameter = true, const Eigen::Vector3d* axis = nullptr);
+// The two vertices farthest apart (the diameter's), the lower indices on ties. O(N^2).
+std::pair<int, int> farthest_pair(const mesh::Points& x);
 
 // Whether the surface passes through itself: "" if not, else which triangles cross
 // (mesh/self_intersection.hpp). Eq. 1 has no self-contact term, so a minimizer can converge to a

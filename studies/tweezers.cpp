@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "mesh/atomic_file.hpp"
@@ -11,6 +12,7 @@
 #include "mesh/io.hpp"
 #include "studies/checkpoint.hpp"
 #include "studies/interrupt.hpp"
+#include "studies/observables.hpp"
 
 namespace erythro::studies {
 
@@ -57,8 +59,9 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
   mesh::Points x = start.x;
   minimizers::Newton newton;  // one solver: its symbolic factorization serves every step
   const std::string header =
-      "step,force_pN,axial_um,transverse_um,energy_pN_nm,residual_rms_pN,residual_max_pN,"
-      "iterations,wall_s,stop_reason\n";
+      "step,force_pN,axial_um,axial_um_err,transverse_um,transverse_um_err,energy_pN_nm,"
+      "energy_pN_nm_err,residual_rms_pN,residual_max_pN,iterations,wall_s,stop_reason,minimum,"
+      "lowest_eigenvalue_pN_per_nm\n";
   std::string rows;  // one per step done
   RampResult out;
   out.steps = nlohmann::json::array();
@@ -86,12 +89,14 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
         p.shift = pc.at("shift").get<double>();
         p.kind = pc.at("kind").get<std::string>() == "convex" ? core::HessianKind::convex
                                                               : core::HessianKind::exact;
+        p.positive_part = pc.at("positive_part").get<bool>();
         const core::Energy energy(start.topology, params, reference, unit);
         newton.restore(minimizers::EnergyProblem(energy), p);
       }
       for (const auto& s : out.steps) {
-        out.curve.push_back({s.at("force_pN").get<double>(), s.at("axial_um").get<double>(), 0.0,
-                             s.at("transverse_um").get<double>(), 0.0});
+        out.curve.push_back({s.at("force_pN").get<double>(), s.at("axial_um").get<double>(),
+                             s.value("axial_um_err", 0.0), s.at("transverse_um").get<double>(),
+                             s.value("transverse_um_err", 0.0)});
         out.converged = out.converged && s.at("converged").get<bool>();
       }
     } catch (const nlohmann::json::exception& e) {
@@ -114,6 +119,9 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
     std::vector<core::PointLoad> loads = unit;
     for (auto& l : loads) l.force *= F;
     const core::Energy energy(start.topology, params, reference, loads);
+    // Every step reports the ramp's observables with their error estimates (studies/observables).
+    const CellGoal goal(energy, CellGoal::Set::tweezers, unit);
+    relax_settings.goal = &goal;
     minimizers::Report r;
     try {
       r = relax(energy, x, relax_settings, &newton);
@@ -121,13 +129,22 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
       out.interrupted = true;  // x is still the last step's shape
       break;
     }
-    out.converged = out.converged && minimizers::converged(r.stop);
+    out.converged = out.converged && minimizers::converged(r);
     const Diameters d = tweezers_diameters(x, unit);
-    out.curve.push_back({F, d.axial_um, 0.0, d.transverse_um, 0.0});
-    char line[512];
-    std::snprintf(line, sizeof line, "%d,%.10g,%.10g,%.10g,%.12g,%.6g,%.6g,%d,%.6g,%s\n", k, F,
-                  d.axial_um, d.transverse_um, r.energy, r.residual_rms_pN, r.residual_max_pN,
-                  r.iterations, r.wall_s, minimizers::to_string(r.stop));
+    auto err = [&](const std::string& name) {
+      for (const auto& e : r.estimates)
+        if (e.name == name) return e.error;
+      return std::numeric_limits<double>::quiet_NaN();
+    };
+    out.curve.push_back({F, d.axial_um, std::abs(err("axial_um")), d.transverse_um,
+                         std::abs(err("transverse_um"))});
+    char line[640];
+    std::snprintf(line, sizeof line,
+                  "%d,%.10g,%.10g,%.3g,%.10g,%.3g,%.12g,%.3g,%.6g,%.6g,%d,%.6g,%s,%s,%.6g\n", k, F,
+                  d.axial_um, err("axial_um"), d.transverse_um, err("transverse_um"), r.energy,
+                  err("energy_pN_nm"), r.residual_rms_pN, r.residual_max_pN, r.iterations, r.wall_s,
+                  minimizers::to_string(r.stop), minimizers::to_string(r.minimum),
+                  r.lowest_eigenvalue);
     rows += line;
     nlohmann::json j = relax_summary(energy, x, r);
     if (j["self_intersecting"].get<bool>()) {
@@ -163,7 +180,8 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
     if (const minimizers::Newton::Preconditioner p = newton.preconditioner(); p.at.size() > 0)
       preconditioner = {{"at", flat_json(minimizers::points(p.at))},
                         {"shift", p.shift},
-                        {"kind", p.kind == core::HessianKind::convex ? "convex" : "exact"}};
+                        {"kind", p.kind == core::HessianKind::convex ? "convex" : "exact"},
+                        {"positive_part", p.positive_part}};
     const nlohmann::json c = {{"fingerprint", fingerprint},
                               {"steps_done", k + 1},
                               {"csv_rows", rows},
@@ -174,9 +192,11 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
     write_atomically(checkpoint, [&](std::ostream& os) { os << c.dump() << '\n'; });
     if (rs.progress)
       std::fprintf(stderr,
-                   "%sF = %7.2f pN  axial %.4f um  transverse %.4f um  %s in %d steps, %.2f s\n",
-                   rs.label.c_str(), F, d.axial_um, d.transverse_um, minimizers::to_string(r.stop),
-                   r.iterations, r.wall_s);
+                   "%sF = %7.2f pN  axial %.4f +- %.1e um  transverse %.4f +- %.1e um  %s, %s "
+                   "minimum (lowest eigenvalue %.2e pN/nm), %d iterations, %.2f s\n",
+                   rs.label.c_str(), F, d.axial_um, std::abs(err("axial_um")), d.transverse_um,
+                   std::abs(err("transverse_um")), minimizers::to_string(r.stop),
+                   minimizers::to_string(r.minimum), r.lowest_eigenvalue, r.iterations, r.wall_s);
   }
   // A resumed ramp that had nothing left to do still leaves its CSV.
   write_atomically(dir + "/tweezers.csv", [&](std::ostream& os) { os << header << rows; });

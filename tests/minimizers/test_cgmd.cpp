@@ -88,7 +88,7 @@ Relaxed relaxed(uint64_t seed) {
   Newton newton;
   newton.options().tolerances.residual_rms_pN = 1e-9;
   const Report rep = newton.minimize(*r.problem, r.x);
-  EXPECT_TRUE(converged(rep.stop)) << rep.message;
+  EXPECT_TRUE(stationary(rep.stop)) << rep.message;
   r.energy_min = rep.energy;
   return r;
 }

@@ -100,7 +100,7 @@ TEST(LbfgsNoiseFloor, RestartsFromTheBestPointAndSaysWhyItStopped) {
   // Every run ends in the line search at the floor; after the last restart that is the reason,
   // with the residual reached in the message. Not "converged", not a solver failure.
   EXPECT_EQ(r.stop, StopReason::line_search) << r.message;
-  EXPECT_FALSE(converged(r.stop));
+  EXPECT_FALSE(stationary(r.stop));
   EXPECT_NE(r.message.find("after 3 restarts"), std::string::npos) << r.message;
   // It got down to the floor: the residual is of the floor's size (measured 0.2 of the
   // estimate, 6.5e-4 pN), far from the start's (tens of pN) and far above the tolerance.
@@ -157,16 +157,13 @@ TEST(LbfgsNoiseFloor, OneBudgetCoversAllRestarts) {
   EXPECT_LT(static_cast<int>(q.values.size()), total);
   EXPECT_EQ(r.evaluations, static_cast<int>(q.values.size()));
   EXPECT_GE(evaluations_at_the_best_point(q), 2);  // it did restart before the budget ran out
-  // Not quite within the budget: 75 evaluations of 67 here. NLopt's Luksan L-BFGS checks its
-  // maxeval (set to what is left) between line searches, and one line search at the floor takes
-  // up to 16 evaluations. DISABLED_TheBudgetIsNeverExceeded below asserts the budget itself.
-  EXPECT_LE(static_cast<int>(q.values.size()), budget + 20);
+  // Within the budget (TheBudgetIsNeverExceeded below checks it for several budgets).
+  EXPECT_LE(static_cast<int>(q.values.size()), budget);
 }
 
-// Fails today (75 evaluations for a budget of 67, see above): the budget needs enforcing in the
-// objective, nlopt_force_stop once the evaluations reach it (minimizers/lbfgs.cpp, left to the
-// rework of the minimizers). Enable it with that change.
-TEST(LbfgsNoiseFloor, DISABLED_TheBudgetIsNeverExceeded) {
+// NLopt checks maxeval only between line searches (75 evaluations for a budget of 67 before):
+// the objective force-stops it once the evaluations reach the budget (minimizers/lbfgs.cpp).
+TEST(LbfgsNoiseFloor, TheBudgetIsNeverExceeded) {
   const NoisyQuadratic q(1e-6);
   for (const int budget : {30, 50, 67, 80}) {
     q.points.clear(), q.values.clear();

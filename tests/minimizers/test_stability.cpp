@@ -165,7 +165,7 @@ TEST(Stability, CompressedNetworkHasNegativeModes) {
   EXPECT_LT(projected_residual(problem, x, ev, Q), 1e-8 * std::abs(dense[count - 1]));
 }
 
-TEST(Stability, WithLoadsOnlyTranslationsAreExcluded) {
+TEST(Stability, WithLoadsAlongXTheRotationAboutXIsExcludedToo) {
   const Scene sc = small_scene(3);
   const std::vector<core::PointLoad> loads = core::tweezers_loads(sc.s.x, 30.0);
   const core::Energy e(sc.s.topology, sc.p, sc.s.x, loads);
@@ -173,15 +173,6 @@ TEST(Stability, WithLoadsOnlyTranslationsAreExcluded) {
   const Eigen::VectorXd x =
       relaxed(problem, test_support::perturbed(sc.s.x, 0.05 * sc.p.L0_nm, 13));
   const int count = 6;
-  const Eigenpairs ev = minimizers::lowest_eigenpairs(problem, x, count);
-  const Eigen::MatrixXd Q = minimizers::rigid_modes(x, false);
-  const Eigen::VectorXd dense = dense_spectrum(problem, x, Q);
-  print("stretched by 30 pN", ev, dense);
-  EXPECT_EQ(ev.rigid_modes, 3);
-  EXPECT_LT(eigenvalue_error(ev, dense), 1e-8);
-  EXPECT_LT(ev.rigid_overlap, 1e-10);
-  expect_orthonormal(ev);
-  for (double r : ev.residuals) EXPECT_LT(r, 1e-8 * dense[count - 1]);
   // The loads (all along x) keep one symmetry: rotation about the x axis, a zero mode of the
   // loaded equilibrium. The rotations about y and z turn the cell against the loads: positive.
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -191,12 +182,35 @@ TEST(Stability, WithLoadsOnlyTranslationsAreExcluded) {
   for (Eigen::Index v = 0; v < x.size() / 3; ++v)
     axis_rotation.segment<3>(3 * v) = Eigen::Vector3d::UnitX().cross(x.segment<3>(3 * v) - c);
   axis_rotation.normalize();
+  // Translations only: the rotation about x is the lowest mode, zero to rounding.
+  minimizers::StabilityOptions translations;
+  translations.rigid = RigidModes::translations;
+  const Eigenpairs ev3 = minimizers::lowest_eigenpairs(problem, x, count, translations);
+  const Eigen::VectorXd dense3 = dense_spectrum(problem, x, minimizers::rigid_modes(x, false));
+  print("stretched by 30 pN, translations excluded", ev3, dense3);
+  EXPECT_EQ(ev3.rigid_modes, 3);
+  EXPECT_LT(eigenvalue_error(ev3, dense3), 1e-8);
   std::printf("  |v0 . rotation about x| = %.9f, lambda0 / lambda1 = %.2e\n",
-              std::abs(ev.vectors.col(0).dot(axis_rotation)), ev.values[0] / ev.values[1]);
-  EXPECT_NEAR(std::abs(ev.vectors.col(0).dot(axis_rotation)), 1.0, 1e-6);
-  EXPECT_LT(std::abs(ev.values[0]), 1e-6 * ev.values[1]);
-  EXPECT_GT(ev.values[1], 0);
-  // Asked to exclude the rotations as well, the zero mode goes and the rest is P H P's.
+              std::abs(ev3.vectors.col(0).dot(axis_rotation)), ev3.values[0] / ev3.values[1]);
+  EXPECT_NEAR(std::abs(ev3.vectors.col(0).dot(axis_rotation)), 1.0, 1e-6);
+  EXPECT_LT(std::abs(ev3.values[0]), 1e-6 * ev3.values[1]);
+  EXPECT_GT(ev3.values[1], 0);
+  // Automatic: the free rotation about x goes with the translations (free_rotation_axes), and
+  // the rest is the spectrum of P H P for those four modes.
+  EXPECT_EQ(minimizers::free_rotation_axes(e).size(), 1u);
+  const Eigenpairs ev = minimizers::lowest_eigenpairs(problem, x, count);
+  const Eigen::MatrixXd Q =
+      minimizers::rigid_modes(x, std::vector<Eigen::Vector3d>{Eigen::Vector3d::UnitX()});
+  const Eigen::VectorXd dense = dense_spectrum(problem, x, Q);
+  print("stretched by 30 pN, translations and rotation about x excluded", ev, dense);
+  EXPECT_EQ(ev.rigid_modes, 4);
+  EXPECT_LT(eigenvalue_error(ev, dense), 1e-8);
+  EXPECT_LT(ev.rigid_overlap, 1e-10);
+  expect_orthonormal(ev);
+  for (double r : ev.residuals) EXPECT_LT(r, 1e-8 * dense[count - 1]);
+  EXPECT_NEAR(ev.values[0], ev3.values[1], 1e-8 * ev3.values[1]);
+  EXPECT_GT(ev.values[0], 0);
+  // Asked to exclude all rotations, the turns against the loads go as well.
   minimizers::StabilityOptions all;
   all.rigid = RigidModes::translations_and_rotations;
   const Eigenpairs ev6 = minimizers::lowest_eigenpairs(problem, x, count, all);

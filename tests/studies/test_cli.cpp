@@ -695,6 +695,7 @@ TEST_F(Cli, RelaxConvergesAndWritesTheShapeAndSummary) {
   make_level3("sphere.ply");
   // Links of ~540 nm: the global reference L0 = 540 nm keeps them in the WLC's range.
   const Args scene = {"--L0", "540", "--tweezers-force", "10", "--quiet"};
+  // The default stop: every reported number's error estimate below 1e-4, at a verified minimum.
   Args newton = {"relax", file("sphere.ply"), "--out", file("newton")};
   newton.insert(newton.end(), scene.begin(), scene.end());
   const Result r = run(newton);
@@ -702,32 +703,63 @@ TEST_F(Cli, RelaxConvergesAndWritesTheShapeAndSummary) {
   for (const char* f : {"relaxed.ply", "relaxed.vtp", "summary.json"})
     EXPECT_TRUE(fs::exists(file(std::string("newton/") + f))) << f;
   const json s = json::parse(read_text(file("newton/summary.json")));
-  EXPECT_EQ(s["stop_reason"], "residual");
-  EXPECT_LE(s["residual_rms_pN"].get<double>(), 1e-6);
+  EXPECT_EQ(s["stop_reason"], "accuracy");
+  EXPECT_EQ(s["minimum"], "verified");
+  EXPECT_GT(s["lowest_eigenvalue_pN_per_nm"].get<double>(), 0);
+  EXPECT_EQ(s["stopping"]["accuracy"], 1e-4);
   for (const char* k : {"iterations", "wall_s", "area_nm2", "volume_nm3", "diameter_um",
-                        "thickness_um", "energy_pN_nm"})
+                        "thickness_um", "energy_pN_nm", "diameter_um_err", "thickness_um_err",
+                        "area_nm2_err", "decrement_kBT"})
     EXPECT_TRUE(s.contains(k)) << k;
   // The load stretches the cell along x: its diameter exceeds the sphere's 6.54 um. How much
   // has no closed form here: 10 pN on this soft network (p = 7.5 nm with L0 = 540 nm: mu = 1.15
   // uN/m) is far from linear; Composition.* checks the linear response, and the three solvers'
   // agreement below is this test's number.
   EXPECT_GT(s["diameter_um"].get<double>(), 6.6);
-  // L-BFGS from the same start reaches the same energy.
-  Args lbfgs = {"relax", file("sphere.ply"), "--out", file("lbfgs"), "--solver", "lbfgs"};
+  // Newton to a tight residual: the reference the default run's estimates are checked against.
+  Args tight = {"relax", file("sphere.ply"), "--out", file("tight"), "--residual", "1e-9"};
+  tight.insert(tight.end(), scene.begin(), scene.end());
+  ASSERT_EQ(run(tight).status, 0);
+  const json t = json::parse(read_text(file("tight/summary.json")));
+  EXPECT_EQ(t["stop_reason"], "residual");
+  EXPECT_LE(t["residual_rms_pN"].get<double>(), 1e-9);
+  EXPECT_EQ(t["stopping"]["accuracy"], 0.0);  // a residual alone replaces the accuracy rule
+  for (const char* q : {"diameter_um", "thickness_um"}) {
+    const double err = s[q].get<double>() - t[q].get<double>();
+    const double est = s[std::string(q) + "_err"].get<double>();
+    EXPECT_LE(std::abs(err), 1e-4 * t[q].get<double>()) << q;
+    EXPECT_LE(std::abs(est), 1e-4 * t[q].get<double>()) << q;
+    // The estimate is the next Newton correction: it predicts the error, sign and size. Not
+    // for the thickness here: the cell is axisymmetric about the load, so its thinnest
+    // direction is set by the mesh's facets, and at errors of 1e-6 that choice, not the state,
+    // moves it (tests/studies/test_certified.cpp checks every estimate on a disc).
+    if (std::string(q) == "diameter_um")
+      EXPECT_LE(std::abs(err + est), 0.5 * std::abs(err) + 1e-9) << q << ": error " << err
+                                                                  << ", estimate " << est;
+  }
+  // L-BFGS from the same start reaches the same minimum.
+  // 3e-6 pN: above its rounding floor here (about 1.4e-6 pN). Its first stop is a saddle, left
+  // along the negative mode; the tenfold tighter residual after it ends on rounding, and the
+  // state, within the residual asked for, is certified all the same.
+  Args lbfgs = {"relax", file("sphere.ply"), "--out", file("lbfgs"), "--solver", "lbfgs",
+                "--residual", "3e-6"};
   lbfgs.insert(lbfgs.end(), scene.begin(), scene.end());
   ASSERT_EQ(run(lbfgs).status, 0);
   const json l = json::parse(read_text(file("lbfgs/summary.json")));
-  EXPECT_NEAR(l["energy_pN_nm"]["total"].get<double>() / s["energy_pN_nm"]["total"].get<double>(),
+  EXPECT_EQ(l["minimum"], "verified");
+  EXPECT_NEAR(l["energy_pN_nm"]["total"].get<double>() / t["energy_pN_nm"]["total"].get<double>(),
               1.0, 1e-9);
-  // So does FIRE, damped MD with the CGMD mass and time step (linear convergence: ~20,000
-  // steps to 1e-5 pN here, against Newton's 10 iterations).
+  // So does FIRE, damped MD with the CGMD mass and time step (linear convergence, against
+  // Newton's 10 iterations): ~16,000 steps to 1e-5 pN end on the same saddle as L-BFGS; after
+  // the escape the tenfold tighter residual takes ~150,000 more (the budget is per run).
   Args fire = {"relax", file("sphere.ply"), "--out", file("fire"),       "--solver",
-               "fire",  "--residual",       "1e-5",  "--max-iterations", "100000"};
+               "fire",  "--residual",       "1e-5",  "--max-iterations", "300000"};
   fire.insert(fire.end(), scene.begin(), scene.end());
   ASSERT_EQ(run(fire).status, 0);
   const json f = json::parse(read_text(file("fire/summary.json")));
   EXPECT_EQ(f["solver"], "fire");
-  EXPECT_NEAR(f["energy_pN_nm"]["total"].get<double>() / s["energy_pN_nm"]["total"].get<double>(),
+  EXPECT_EQ(f["minimum"], "verified");
+  EXPECT_NEAR(f["energy_pN_nm"]["total"].get<double>() / t["energy_pN_nm"]["total"].get<double>(),
               1.0, 1e-7);  // 0.006 pN nm: the soft modes left at 1e-5 pN
 }
 
@@ -781,7 +813,8 @@ TEST_F(Cli, Fig4ReportsBothBendingModels) {
   const double V0 = erythro::mesh::enclosed_volume(start.topology, start.x);
   EXPECT_NEAR(V0 * 1e-9 / V, 0.984, 0.005);
   for (const char* m : {"eq4", "eq15"}) {
-    EXPECT_EQ(j[m]["stop_reason"], "residual") << m;
+    EXPECT_EQ(j[m]["stop_reason"], "accuracy") << m;
+    EXPECT_EQ(j[m]["minimum"], "verified") << m;
     EXPECT_NEAR(j[m]["area_nm2"].get<double>() / A0, 1.0, 1e-3) << m;
     EXPECT_NEAR(j[m]["volume_nm3"].get<double>() / V0, 1.0, 1e-3) << m;
     // Where the relaxed shape lies has no independent expectation: at k_bend = 200 kBT the
@@ -813,18 +846,25 @@ TEST_F(Cli, StretchWritesOneRowPerLoadStepAndStretchesAlongX) {
   std::istringstream lines(csv);
   std::string header, row;
   std::getline(lines, header);
-  for (const char* col :
-       {"force_pN", "axial_um", "transverse_um", "residual_rms_pN", "iterations", "wall_s"})
-    EXPECT_NE(header.find(col), std::string::npos) << col;
+  EXPECT_EQ(header,
+            "step,force_pN,axial_um,axial_um_err,transverse_um,transverse_um_err,energy_pN_nm,"
+            "energy_pN_nm_err,residual_rms_pN,residual_max_pN,iterations,wall_s,stop_reason,"
+            "minimum,lowest_eigenvalue_pN_per_nm");
   std::vector<double> axial, transverse;
   while (std::getline(lines, row)) {
     std::vector<std::string> f;
     std::stringstream ss(row);
     for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
-    ASSERT_EQ(f.size(), 10u) << row;
+    ASSERT_EQ(f.size(), 15u) << row;
     axial.push_back(std::stod(f[2]));
-    transverse.push_back(std::stod(f[3]));
-    EXPECT_EQ(f[9], "residual") << row;
+    transverse.push_back(std::stod(f[4]));
+    // Each step: converged on the residual given (it replaces the accuracy rule), a verified
+    // minimum whose diameters' error estimates are tiny at 1e-8 pN.
+    EXPECT_LE(std::abs(std::stod(f[3])), 1e-8 * axial.back()) << row;
+    EXPECT_LE(std::abs(std::stod(f[5])), 1e-8 * transverse.back()) << row;
+    EXPECT_EQ(f[12], "residual") << row;
+    EXPECT_EQ(f[13], "verified") << row;
+    EXPECT_GT(std::stod(f[14]), 0) << row;
   }
   ASSERT_EQ(axial.size(), 5u);  // F = 0, 5, 10, 15, 20
   // Unloaded: about the sphere of R = 3.27 um (relaxed, a little larger); loaded: longer along x,
@@ -1546,7 +1586,8 @@ TEST_F(Cli, StretchInterruptedKeepsItsStepsAndResumesToTheSameRamp) {
   ASSERT_EQ(rows.size(), done);  // the CSV and the JSON agree on the steps done
   for (size_t k = 0; k < done; ++k) {
     EXPECT_EQ(rows[k][0], std::to_string(k));
-    EXPECT_EQ(rows[k][9], "residual");
+    EXPECT_EQ(rows[k][12], "accuracy");
+    EXPECT_EQ(rows[k][13], "verified");
   }
   EXPECT_TRUE(fs::exists(out + "/tweezers.checkpoint"));
   EXPECT_THAT(read_text(out + "/tweezers.csv"), Not(HasSubstr("nan")));
@@ -1557,8 +1598,8 @@ TEST_F(Cli, StretchInterruptedKeepsItsStepsAndResumesToTheSameRamp) {
   EXPECT_EQ(c.status, 2);
   EXPECT_THAT(
       c.err, AllOf(HasSubstr("tweezers.checkpoint"), HasSubstr("'parameters.k_bend_kBT' differs")));
-  const Result d = run(concat(b, {"--resume", "--residual", "1e-5"}));
-  EXPECT_THAT(d.err, HasSubstr("'residual_pN' differs"));
+  const Result d = run(concat(b, {"--resume", "--accuracy", "1e-5"}));
+  EXPECT_THAT(d.err, HasSubstr("'stopping.accuracy' differs"));
   EXPECT_EQ(read_text(out + "/tweezers.csv"), before);
 
   // --resume continues it to the end: the same ramp as without the interruption.
@@ -1572,9 +1613,9 @@ TEST_F(Cli, StretchInterruptedKeepsItsStepsAndResumesToTheSameRamp) {
   const auto want = csv_rows(full), got = csv_rows(read_text(out + "/tweezers.csv"));
   ASSERT_EQ(got.size(), want.size());
   for (size_t s = 0; s < want.size(); ++s) {
-    ASSERT_EQ(got[s].size(), 10u);
-    for (int col = 0; col < 10; ++col) {
-      if (col == 8) continue;  // wall_s
+    ASSERT_EQ(got[s].size(), 15u);
+    for (int col = 0; col < 15; ++col) {
+      if (col == 11) continue;  // wall_s
       EXPECT_EQ(got[s][col], want[s][col]) << "step " << s << ", column " << col;
     }
   }
@@ -1619,6 +1660,7 @@ TEST_F(Cli, RelaxToAShapeThroughItselfSaysItIsNoCell) {
   EXPECT_NE(r.err.find("not a cell"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("intersect"), std::string::npos) << r.err;
   const json s = json::parse(read_text(file("out/summary.json")));
-  EXPECT_EQ(s["stop_reason"], "residual");  // converged, and still no cell
+  EXPECT_EQ(s["stop_reason"], "accuracy");  // converged, and still no cell
+  EXPECT_EQ(s["minimum"], "verified");
   EXPECT_TRUE(s["self_intersecting"].get<bool>());
 }

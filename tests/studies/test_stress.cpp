@@ -79,7 +79,7 @@ TEST(Stress, LoadsTo400pNConvergeBelowLmax) {
   double last = 0;
   for (double F = 0; F <= 400; F += 50) {
     const auto r = relax(c, x, loads(c.n.surface.x, F));
-    ASSERT_TRUE(minimizers::converged(r.stop)) << "F = " << F << ": " << r.message;
+    ASSERT_TRUE(minimizers::converged(r)) << "F = " << F << ": " << r.message;
     const double axial = studies::tweezers_diameters(x, unit).axial_um;
     EXPECT_GT(axial, last) << "F = " << F;
     last = axial;
@@ -94,12 +94,12 @@ TEST(Stress, LoadsTo400pNConvergeBelowLmax) {
 TEST(Stress, LinksNearLmaxRelaxBackAndBeyondAreRefused) {
   const Cell c = cell("sphere");
   mesh::Points base = c.n.surface.x;
-  ASSERT_TRUE(minimizers::converged(relax(c, base).stop));
+  ASSERT_TRUE(minimizers::converged(relax(c, base)));
   const Eigen::Vector3d centre = base.rowwise().mean();
   mesh::Points x = (3.15 * (c.n.surface.x.colwise() - centre)).colwise() + centre;
   EXPECT_GT(max_link_ratio(c, x), 0.99);
   const auto r = relax(c, x);
-  ASSERT_TRUE(minimizers::converged(r.stop)) << r.message;
+  ASSERT_TRUE(minimizers::converged(r)) << r.message;
   EXPECT_NEAR(energy(c, x) / energy(c, base), 1.0, 1e-9);
 
   mesh::Points beyond = (3.2 * (c.n.surface.x.colwise() - centre)).colwise() + centre;
@@ -114,7 +114,7 @@ TEST(Stress, LinksNearLmaxRelaxBackAndBeyondAreRefused) {
 TEST(Stress, DegenerateTriangles) {
   Cell c = cell("sphere");
   mesh::Points base = c.n.surface.x;
-  ASSERT_TRUE(minimizers::converged(relax(c, base).stop));
+  ASSERT_TRUE(minimizers::converged(relax(c, base)));
   const auto tri = c.n.surface.topology.triangles()[5];
   auto squash = [&](mesh::Points& y, double eps) {
     const Eigen::Vector3d m = 0.5 * (y.col(tri[0]) + y.col(tri[1]));
@@ -123,7 +123,7 @@ TEST(Stress, DegenerateTriangles) {
   mesh::Points x = base;
   squash(x, 1e-8);
   const auto r = relax(c, x);
-  ASSERT_TRUE(minimizers::converged(r.stop)) << r.message;
+  ASSERT_TRUE(minimizers::converged(r)) << r.message;
   EXPECT_NEAR(energy(c, x) / energy(c, base), 1.0, 1e-9);
 
   squash(c.n.reference, 0.0);
@@ -141,14 +141,14 @@ TEST(Stress, DegenerateTriangles) {
 TEST(Stress, LargePerturbationsReturnToTheMinimum) {
   const Cell c = cell("sphere");
   mesh::Points base = c.n.surface.x;
-  ASSERT_TRUE(minimizers::converged(relax(c, base).stop));
+  ASSERT_TRUE(minimizers::converged(relax(c, base)));
   for (auto solver : {studies::SolverKind::newton, studies::SolverKind::lbfgs}) {
     std::mt19937_64 rng(3);
     std::normal_distribution<double> normal(0, 0.2 * c.p.L0_nm);
     mesh::Points x = base;
     for (int i = 0; i < x.size(); ++i) x.data()[i] += normal(rng);
     const auto r = relax(c, x, {}, solver);
-    ASSERT_TRUE(minimizers::converged(r.stop)) << studies::to_string(solver) << ": " << r.message;
+    ASSERT_TRUE(minimizers::converged(r)) << studies::to_string(solver) << ": " << r.message;
     EXPECT_NEAR(energy(c, x) / energy(c, base), 1.0, 1e-9) << studies::to_string(solver);
   }
 }
@@ -163,7 +163,7 @@ double stretched_constraint_error(double core::Parameters::*field, double value)
   mesh::Points x = c.n.surface.x;
   for (double F : {0.0, 50.0, 100.0, 150.0, 200.0}) {
     const auto r = relax(c, x, loads(c.n.surface.x, F));
-    EXPECT_TRUE(minimizers::converged(r.stop))
+    EXPECT_TRUE(minimizers::converged(r))
         << "value " << value << ", F = " << F << ": " << r.message;
   }
   const core::Energy e(c.n.surface.topology, c.p, c.n.reference);
@@ -203,7 +203,7 @@ TEST(Stress, DeflationToReducedVolume06InOneStep) {
   c.p.volume_desired_nm3 = 0.6 * V;
   mesh::Points x = c.n.surface.x;
   const auto r = relax(c, x);
-  ASSERT_TRUE(minimizers::converged(r.stop)) << r.message;
+  ASSERT_TRUE(minimizers::converged(r)) << r.message;
   const double A = mesh::total_area(c.n.surface.topology, x);
   const double R = std::sqrt(A / (4 * M_PI));
   EXPECT_NEAR(mesh::enclosed_volume(c.n.surface.topology, x) / (4.0 / 3.0 * M_PI * R * R * R), 0.6,
