@@ -375,7 +375,7 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
     critical["lambda_eq17_bracket"] = {lambda_eq17(params_for({k_lo, 1.0}, V_final), 1.0),
                                        lambda_eq17(params_for({k_hi, 1.0}, V_final), 1.0)};
     say(progress,
-        "deflate: Eq. 17: the biconcave shape is a local minimum above k_bend ~ %.0f kBT "
+        "deflate: Eq. 17: the biconcave shape is a local minimum above k_bend ~ %.4g kBT "
         "(lambda = %.3g)\n",
         k, critical["lambda_eq17"].get<double>());
   } else {

@@ -733,9 +733,10 @@ TEST_F(Cli, RelaxConvergesAndWritesTheShapeAndSummary) {
     // for the thickness here: the cell is axisymmetric about the load, so its thinnest
     // direction is set by the mesh's facets, and at errors of 1e-6 that choice, not the state,
     // moves it (tests/studies/test_certified.cpp checks every estimate on a disc).
-    if (std::string(q) == "diameter_um")
+    if (std::string(q) == "diameter_um") {
       EXPECT_LE(std::abs(err + est), 0.5 * std::abs(err) + 1e-9) << q << ": error " << err
                                                                   << ", estimate " << est;
+    }
   }
   // L-BFGS from the same start reaches the same minimum.
   // 3e-6 pN: above its rounding floor here (about 1.4e-6 pN). Its first stop is a saddle, left
@@ -1108,6 +1109,24 @@ TEST_F(Cli, EveryShippedSceneResolves) {
   EXPECT_FALSE(fs::exists(file("x")));  // a dry run writes nothing
 }
 
+// The deflation set's shear modulus from closed forms (p = 0.075 L0, L0 = 75 nm, Lmax = 3.17 L0;
+// coarse-graining keeps it): mu = (sqrt 3 / 4)(3 V'(L0)/L0 + V''(L0)) with the WLC's
+// V' = kBT/p [1/(4 (1 - x)^2) - 1/4 + x], V'' = kBT/(p Lmax) [1/(2 (1 - x)^3) + 1], x = 1/3.17:
+// 11.07 uN/m, in pN/nm.
+double deflation_mu_pN_per_nm() {
+  const double p = 0.075 * 75, lmax = 3.17 * 75, x = 1 / 3.17;
+  const double tension = kBT / p * (0.25 / ((1 - x) * (1 - x)) - 0.25 + x);
+  const double stiffness = kBT / (p * lmax) * (0.5 / std::pow(1 - x, 3) + 1);
+  return std::sqrt(3.0) / 4 * (3 * tension / 75 + stiffness);
+}
+
+// Eq. 17, lambda = kappa / (mu A), from closed forms: kappa = k_bend / (2 sqrt 3) (theta0 = 0),
+// A = 134.1 um^2, the sphere's area.
+double lambda_eq17(double k_bend_kBT) {
+  const double kappa = k_bend_kBT * kBT / (2 * std::sqrt(3.0));  // pN nm
+  return kappa / (deflation_mu_pN_per_nm() * 134.1e6);
+}
+
 TEST_F(Cli, DeflateReachesTheTargetVolumeAndClassifiesEveryState) {
   std::ofstream(file("d.toml"))
       << "study = \"deflate\"\n"
@@ -1137,18 +1156,8 @@ TEST_F(Cli, DeflateReachesTheTargetVolumeAndClassifiesEveryState) {
   // Reduced volume of a sphere deflated to 65%: 0.65 (the constraints are penalties, so
   // within a percent).
   EXPECT_NEAR(c["reduced_volume"].get<double>(), 0.65, 0.01);
-  // Eq. 17, lambda = kappa / (mu A), from closed forms for the deflation set (p = 0.075 L0,
-  // L0 = 75 nm, Lmax = 3.17 L0, k_bend = 69 kBT, theta0 = 0; coarse-graining keeps them):
-  // kappa = k_bend / (2 sqrt 3) = 8.25e-20 J; mu = (sqrt 3 / 4)(3 V'(L0)/L0 + V''(L0)) with the
-  // WLC's V' = kBT/p [1/(4 (1 - x)^2) - 1/4 + x], V'' = kBT/(p Lmax) [1/(2 (1 - x)^3) + 1],
-  // x = 1/3.17: 11.07 uN/m; A = 134.1 um^2, the sphere's area.
-  const double p = 0.075 * 75, lmax = 3.17 * 75, x = 1 / 3.17;
-  const double tension = kBT / p * (0.25 / ((1 - x) * (1 - x)) - 0.25 + x);
-  const double stiffness = kBT / (p * lmax) * (0.5 / std::pow(1 - x, 3) + 1);
-  const double mu = std::sqrt(3.0) / 4 * (3 * tension / 75 + stiffness);  // pN/nm
-  const double kappa = 69 * kBT / (2 * std::sqrt(3.0));                   // pN nm
-  EXPECT_NEAR(mu * 1e3, 11.07, 0.005);
-  EXPECT_NEAR(c["lambda_eq17"].get<double>() / (kappa / (mu * 134.1e6)), 1.0, 1e-5);
+  EXPECT_NEAR(deflation_mu_pN_per_nm() * 1e3, 11.07, 0.005);
+  EXPECT_NEAR(c["lambda_eq17"].get<double>() / lambda_eq17(69), 1.0, 1e-5);
   // Both branches: the deflation path and the biconcave start, each with its eigenvalues.
   ASSERT_GE(c["branches"].size(), 2u);
   EXPECT_EQ(c["branches"][0]["branch"], "deflation");
@@ -1158,6 +1167,53 @@ TEST_F(Cli, DeflateReachesTheTargetVolumeAndClassifiesEveryState) {
     EXPECT_TRUE(b.contains("stable"));
   }
   EXPECT_TRUE(fs::exists(file("d/sections.csv")));
+}
+
+// Eq. 17's bisection. On this 500-junction network the biconcave start relaxes to a cup at
+// k_bend = 0.1 kBT and stays a disc (a minimum) at 1 kBT (measured; no closed form gives where
+// on so coarse a network). Two bisections in log k_bend must then narrow [0.1, 1] to a quarter
+// of its logarithmic width, on the grid 0.1 * 10^(i/4), with k at the bracket's geometric mean
+// and lambda from closed forms there; the samples keep their definite classes.
+TEST_F(Cli, DeflateBisectsEq17BetweenACupAndADisc) {
+  std::ofstream(file("d.toml"))
+      << "study = \"deflate\"\n"
+      << kSmallNetwork
+      << "[deflate]\nk_bend_kBT = [0.1, 1]\ninplane_scaled_k_bend_kBT = []\nsteps = 3\n"
+         "eigenvalues = 1\ncritical_bisections = 2\nplot = false\n";
+  const Result r = run({"deflate", "--scene", file("d.toml"), "--out", file("d")});
+  // Exit 4 where a state is no cell: so floppy a membrane, deflated in three steps, passes
+  // through itself on the way at 1 kBT (here), which the program reports and keeps out of the
+  // ground state; the biconcave branch, which Eq. 17 uses, does not.
+  ASSERT_TRUE(r.status == 0 || r.status == 4) << r.err;
+  if (r.status == 4) {
+    EXPECT_THAT(r.err, HasSubstr("the shape is not a cell"));
+  }
+  const json j = json::parse(read_text(file("d/deflation.json")));
+  const json& c = j["critical_eq17"];
+  ASSERT_EQ(c["samples"].size(), 2u);
+  EXPECT_EQ(c["samples"][0]["shape"], "stomatocyte");
+  EXPECT_FALSE(c["samples"][0]["stable_discocyte"].get<bool>());
+  EXPECT_EQ(c["samples"][1]["shape"], "discocyte");
+  EXPECT_TRUE(c["samples"][1]["stable_discocyte"].get<bool>());
+  EXPECT_GT(c["samples"][1]["lowest_eigenvalue_pN_per_nm"].get<double>(), 0);
+  ASSERT_TRUE(c.contains("k_bend_bracket_kBT")) << c.dump();
+  const double lo = c["k_bend_bracket_kBT"][0].get<double>();
+  const double hi = c["k_bend_bracket_kBT"][1].get<double>();
+  EXPECT_NEAR(std::log10(hi / lo), 0.25, 1e-12);
+  const double i = 4 * std::log10(lo / 0.1);  // the bracket's place on the grid
+  EXPECT_NEAR(i, std::round(i), 1e-9);
+  EXPECT_GE(lo, 0.1 * (1 - 1e-12));
+  EXPECT_LE(hi, 1.0 * (1 + 1e-12));
+  const double k = c["k_bend_kBT"].get<double>();
+  EXPECT_NEAR(k / std::sqrt(lo * hi), 1.0, 1e-12);
+  EXPECT_NEAR(c["lambda_eq17"].get<double>() / lambda_eq17(k), 1.0, 1e-5);
+  EXPECT_NEAR(c["lambda_eq17_bracket"][0].get<double>() / lambda_eq17(lo), 1.0, 1e-5);
+  EXPECT_NEAR(c["lambda_eq17_bracket"][1].get<double>() / lambda_eq17(hi), 1.0, 1e-5);
+  EXPECT_NEAR(c["kappa_J"].get<double>() / (k * kBT / (2 * std::sqrt(3.0)) * 1e-21), 1.0, 1e-5);
+  // The summary line names k_bend to four digits (it printed "~ 0 kBT" below 0.5 kBT once).
+  char said[64];
+  std::snprintf(said, sizeof said, "above k_bend ~ %.4g kBT", k);
+  EXPECT_THAT(r.err, HasSubstr(said));
 }
 
 TEST_F(Cli, LinkLawFlagsAndSceneKeys) {
