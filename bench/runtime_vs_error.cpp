@@ -22,8 +22,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -117,7 +117,8 @@ Start make_start(const Network& n) {
 // the minimum that state belongs to (the cell has metastable minima below 150 pN, so a tight
 // run of its own could end in another), and the diameters' true errors are taken against it.
 // The ramp goes on from the loose state. DIR/accuracy.json, rewritten after every run.
-void accuracy_study(const std::string& dir, const std::function<const Start&(const std::string&)>& start_of) {
+void accuracy_study(const std::string& dir,
+                    const std::function<const Start&(const std::string&)>& start_of) {
   const std::string file = dir + "/accuracy.json";
   nlohmann::json all = nlohmann::json::array();
   if (std::filesystem::exists(file)) all = nlohmann::json::parse(std::ifstream(file));
@@ -145,8 +146,10 @@ void accuracy_study(const std::string& dir, const std::function<const Start&(con
     const Start& s = start_of(rule.network);
     const std::vector<core::PointLoad> unit = core::tweezers_loads(s.net.surface.x, 1.0);
     studies::Stopping stop;
-    if (rule.kind == "residual") stop.accuracy = 0, stop.residual_pN = rule.value;
-    else stop.accuracy = rule.value;
+    if (rule.kind == "residual")
+      stop.accuracy = 0, stop.residual_pN = rule.value;
+    else
+      stop.accuracy = rule.value;
     studies::Stopping tight;
     tight.accuracy = 0;
     tight.residual_pN = 1e-9;
@@ -215,8 +218,9 @@ void accuracy_study(const std::string& dir, const std::function<const Start&(con
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(
-        stderr, "usage: runtime_vs_error DIR [reference|newton|steps|lbfgs|fire|cgmd|moduli|accuracy]...\n");
+    std::fprintf(stderr,
+                 "usage: runtime_vs_error DIR "
+                 "[reference|newton|steps|lbfgs|fire|cgmd|moduli|accuracy]...\n");
     return 2;
   }
   const std::string dir = argv[1];

@@ -707,9 +707,9 @@ TEST_F(Cli, RelaxConvergesAndWritesTheShapeAndSummary) {
   EXPECT_EQ(s["minimum"], "verified");
   EXPECT_GT(s["lowest_eigenvalue_pN_per_nm"].get<double>(), 0);
   EXPECT_EQ(s["stopping"]["accuracy"], 1e-4);
-  for (const char* k : {"iterations", "wall_s", "area_nm2", "volume_nm3", "diameter_um",
-                        "thickness_um", "energy_pN_nm", "diameter_um_err", "thickness_um_err",
-                        "area_nm2_err", "decrement_kBT"})
+  for (const char* k :
+       {"iterations", "wall_s", "area_nm2", "volume_nm3", "diameter_um", "thickness_um",
+        "energy_pN_nm", "diameter_um_err", "thickness_um_err", "area_nm2_err", "decrement_kBT"})
     EXPECT_TRUE(s.contains(k)) << k;
   // The load stretches the cell along x: its diameter exceeds the sphere's 6.54 um. How much
   // has no closed form here: 10 pN on this soft network (p = 7.5 nm with L0 = 540 nm: mu = 1.15
@@ -734,16 +734,16 @@ TEST_F(Cli, RelaxConvergesAndWritesTheShapeAndSummary) {
     // direction is set by the mesh's facets, and at errors of 1e-6 that choice, not the state,
     // moves it (tests/studies/test_certified.cpp checks every estimate on a disc).
     if (std::string(q) == "diameter_um") {
-      EXPECT_LE(std::abs(err + est), 0.5 * std::abs(err) + 1e-9) << q << ": error " << err
-                                                                  << ", estimate " << est;
+      EXPECT_LE(std::abs(err + est), 0.5 * std::abs(err) + 1e-9)
+          << q << ": error " << err << ", estimate " << est;
     }
   }
   // L-BFGS from the same start reaches the same minimum.
   // 3e-6 pN: above its rounding floor here (about 1.4e-6 pN). Its first stop is a saddle, left
   // along the negative mode; the tenfold tighter residual after it ends on rounding, and the
   // state, within the residual asked for, is certified all the same.
-  Args lbfgs = {"relax", file("sphere.ply"), "--out", file("lbfgs"), "--solver", "lbfgs",
-                "--residual", "3e-6"};
+  Args lbfgs = {"relax", file("sphere.ply"), "--out", file("lbfgs"), "--solver",
+                "lbfgs", "--residual",       "3e-6"};
   lbfgs.insert(lbfgs.end(), scene.begin(), scene.end());
   ASSERT_EQ(run(lbfgs).status, 0);
   const json l = json::parse(read_text(file("lbfgs/summary.json")));
