@@ -7,6 +7,7 @@
 
 #include "core/energy.hpp"
 #include "mesh/generators.hpp"
+#include "minimizers/certify.hpp"
 #include "minimizers/lbfgs.hpp"
 #include "minimizers/newton.hpp"
 #include "tests/core/networks.hpp"
@@ -210,4 +211,38 @@ TEST(Minimizers, NewtonStopsWhenTheDomainBlocksEveryStep) {
   EXPECT_NE(r.message.find("no progress"), std::string::npos) << r.message;
   EXPECT_TRUE(x.allFinite());
   EXPECT_TRUE((x.array() < 1).all());
+}
+
+// Newton's convex fallback (docs/model.md, "Newton's method"): far from a minimum of a strongly
+// compressed network (its reference REF times the start), the exact Hessian is so indefinite
+// that no shift up to 1e-2 of its mean diagonal (trust region) or 1e-3 (Levenberg-Marquardt)
+// makes it positive definite, and Newton steps on the convex approximation's factor (the trust
+// region uses it as CG's preconditioner, the exact Hessian staying CG's operator;
+// Levenberg-Marquardt steps on it). Both still end at the same state, to 1e-9 of the energy,
+// which the certificate verifies as a minimum (minimizers/certify.hpp).
+TEST(Minimizers, NewtonFallsBackToTheConvexHessianAndStillReachesTheMinimum) {
+  const Scene sc = small_scene(4);
+  const core::Energy e(sc.s.topology, sc.p, 1.3 * sc.s.x);
+  const EnergyProblem problem(e);
+  std::vector<double> energies;
+  for (const auto glob :
+       {minimizers::Globalization::trust_region, minimizers::Globalization::levenberg_marquardt}) {
+    minimizers::NewtonOptions o;
+    o.globalization = glob;
+    o.tolerances.residual_rms_pN = 1e-8;
+    minimizers::Newton newton(o);
+    Eigen::VectorXd x = minimizers::flat(sc.start);
+    const minimizers::Report r = newton.minimize(problem, x);
+    std::printf("%s: %d iterations, %d convex, %d factorizations, E %.10e\n",
+                glob == minimizers::Globalization::trust_region ? "trust region" : "LM",
+                r.iterations, r.convex_steps, r.factorizations, r.energy);
+    EXPECT_EQ(r.stop, StopReason::residual) << r.message;
+    EXPECT_GT(r.convex_steps, 0);
+    Eigen::VectorXd g;
+    problem.value(x, &g);
+    const minimizers::Certificate c = minimizers::certify(problem, x, g);
+    EXPECT_EQ(c.minimum, minimizers::Minimum::verified) << c.note;
+    energies.push_back(r.energy);
+  }
+  EXPECT_NEAR(energies[0] / energies[1], 1.0, 1e-9);
 }
