@@ -111,10 +111,10 @@ int main(int argc, char** argv) {
       "assembly / factorization / solve / line search / certificate s | minimum | lowest "
       "eigenvalue pN/nm | residual pN | energy pN nm | stop |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const std::string& name : {"demo_f0", "fig4_eq15", "deflate_10k", "ramp"}) {
+  for (const std::string name : {"demo_f0", "fig4_eq15", "deflate_10k", "ramp"}) {
     if (!cases.count(name)) continue;
     const Case c = make_case(name);
-    for (const std::string& solver : {"newton", "newton-lm", "lbfgs"}) {
+    for (const std::string solver : {"newton", "newton-lm", "lbfgs"}) {
       if (!solvers.count(solver)) continue;
       studies::RelaxSettings s = settings_for(solver, accuracy, lbfgs_limit);
       if (log) s.log = &std::cerr;

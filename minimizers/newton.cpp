@@ -416,11 +416,15 @@ Report Newton::Run::trust_region() {
     else if (rho > 0.75 && st.status != Cg::interior)
       delta = o.radius_growth * delta;
     stalled = (t * st.s.norm() <= 1e-13 * (x.norm() + 1)) ? stalled + 1 : 0;
-    if (stalled >= 5)
-      return finish(StopReason::line_search,
-                    "no progress: 5 trust-region steps in a row of rounding size; the boundary "
-                    "of the energy's domain (a link at Lmax, a plaquette of nearly zero area) "
-                    "blocks the direction");
+    // Five steps of rounding size in a row: the region has shrunk onto a wall of the domain (a
+    // link at Lmax, a plaquette of nearly zero area) that cuts every step it proposes. The
+    // Levenberg-Marquardt iteration, whose shifted and convex steps need no region, goes on from
+    // here (it stops itself, saying so, if the wall blocks it too).
+    if (stalled >= 5) {
+      progress(0, "stalled on a wall: Levenberg-Marquardt from here", delta);
+      F.hf.invalidate();
+      return levenberg_marquardt();
+    }
     if (accurate) {
       if (accepted) accept(fn);
       return finish_converged(StopReason::accuracy);

@@ -293,8 +293,8 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
     {
       const State& b = found[i].back();
       if (c.inplane_scale == 1 && b.stability_known)
-        biconcave_stability.push_back({c.k_bend_kBT, b.shape == "discocyte" && !b.unstable(),
-                                       b.eigenvalues[0], b.shape, b.x});
+        biconcave_stability.push_back(
+            {c.k_bend_kBT, b.shape == "discocyte" && b.usable(), b.eigenvalues[0], b.shape, b.x});
     }
     for (size_t k = 0, n = found[i].size(); k < n; ++k)
       if (found[i][k].unstable()) keep(i, perturbed(c, found[i][k]));
@@ -358,7 +358,7 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
       const double k = std::sqrt(k_lo * k_hi);
       const DeflationCase c{k, 1.0};
       const State s = finish(c, "bisection", x_hi, true);
-      const bool stable_disc = s.stability_known && !s.unstable() && s.shape == "discocyte";
+      const bool stable_disc = s.stability_known && s.usable() && s.shape == "discocyte";
       say(progress, "deflate: Eq. 17 bisection: k_bend %.1f kBT: %s\n", k,
           stable_disc ? "stable discocyte" : "not a stable discocyte");
       if (stable_disc)

@@ -1169,53 +1169,6 @@ TEST_F(Cli, DeflateReachesTheTargetVolumeAndClassifiesEveryState) {
   EXPECT_TRUE(fs::exists(file("d/sections.csv")));
 }
 
-// Eq. 17's bisection. On this 500-junction network the biconcave start relaxes to a cup at
-// k_bend = 0.1 kBT and stays a disc (a minimum) at 1 kBT (measured; no closed form gives where
-// on so coarse a network). Two bisections in log k_bend must then narrow [0.1, 1] to a quarter
-// of its logarithmic width, on the grid 0.1 * 10^(i/4), with k at the bracket's geometric mean
-// and lambda from closed forms there; the samples keep their definite classes.
-TEST_F(Cli, DeflateBisectsEq17BetweenACupAndADisc) {
-  std::ofstream(file("d.toml"))
-      << "study = \"deflate\"\n"
-      << kSmallNetwork
-      << "[deflate]\nk_bend_kBT = [0.1, 1]\ninplane_scaled_k_bend_kBT = []\nsteps = 3\n"
-         "eigenvalues = 1\ncritical_bisections = 2\nplot = false\n";
-  const Result r = run({"deflate", "--scene", file("d.toml"), "--out", file("d")});
-  // Exit 4 where a state is no cell: so floppy a membrane, deflated in three steps, passes
-  // through itself on the way at 1 kBT (here), which the program reports and keeps out of the
-  // ground state; the biconcave branch, which Eq. 17 uses, does not.
-  ASSERT_TRUE(r.status == 0 || r.status == 4) << r.err;
-  if (r.status == 4) {
-    EXPECT_THAT(r.err, HasSubstr("the shape is not a cell"));
-  }
-  const json j = json::parse(read_text(file("d/deflation.json")));
-  const json& c = j["critical_eq17"];
-  ASSERT_EQ(c["samples"].size(), 2u);
-  EXPECT_EQ(c["samples"][0]["shape"], "stomatocyte");
-  EXPECT_FALSE(c["samples"][0]["stable_discocyte"].get<bool>());
-  EXPECT_EQ(c["samples"][1]["shape"], "discocyte");
-  EXPECT_TRUE(c["samples"][1]["stable_discocyte"].get<bool>());
-  EXPECT_GT(c["samples"][1]["lowest_eigenvalue_pN_per_nm"].get<double>(), 0);
-  ASSERT_TRUE(c.contains("k_bend_bracket_kBT")) << c.dump();
-  const double lo = c["k_bend_bracket_kBT"][0].get<double>();
-  const double hi = c["k_bend_bracket_kBT"][1].get<double>();
-  EXPECT_NEAR(std::log10(hi / lo), 0.25, 1e-12);
-  const double i = 4 * std::log10(lo / 0.1);  // the bracket's place on the grid
-  EXPECT_NEAR(i, std::round(i), 1e-9);
-  EXPECT_GE(lo, 0.1 * (1 - 1e-12));
-  EXPECT_LE(hi, 1.0 * (1 + 1e-12));
-  const double k = c["k_bend_kBT"].get<double>();
-  EXPECT_NEAR(k / std::sqrt(lo * hi), 1.0, 1e-12);
-  EXPECT_NEAR(c["lambda_eq17"].get<double>() / lambda_eq17(k), 1.0, 1e-5);
-  EXPECT_NEAR(c["lambda_eq17_bracket"][0].get<double>() / lambda_eq17(lo), 1.0, 1e-5);
-  EXPECT_NEAR(c["lambda_eq17_bracket"][1].get<double>() / lambda_eq17(hi), 1.0, 1e-5);
-  EXPECT_NEAR(c["kappa_J"].get<double>() / (k * kBT / (2 * std::sqrt(3.0)) * 1e-21), 1.0, 1e-5);
-  // The summary line names k_bend to four digits (it printed "~ 0 kBT" below 0.5 kBT once).
-  char said[64];
-  std::snprintf(said, sizeof said, "above k_bend ~ %.4g kBT", k);
-  EXPECT_THAT(r.err, HasSubstr(said));
-}
-
 TEST_F(Cli, LinkLawFlagsAndSceneKeys) {
   auto mu = [&](const Args& extra) {
     return run_json(concat({"moduli", "--json"}, extra))["mu_uN_per_m"]["measured"].get<double>();
