@@ -71,6 +71,11 @@ add_subdirectory(mesh)
 add_subdirectory(core)
 add_subdirectory(minimizers)
 add_subdirectory(studies)
+# The Python module (python/, docs/python.md); needs pybind11 (scripts/setup.sh installs it).
+option(ERYTHRO_BUILD_PYTHON "Build the Python module (pybind11)" ON)
+if(ERYTHRO_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(ERYTHRO_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -13,6 +13,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libspectra-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib       # figures (scripts/plot.py)
+  pybind11-dev python3-numpy python3-scipy python3-pytest  # the Python module and its tests
 )
 
 missing=()

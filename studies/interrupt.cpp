@@ -34,4 +34,8 @@ bool interrupted() {
   return g_signal != 0;
 }
 
+void clear_interrupts() {
+  g_signal = 0;
+}
+
 }  // namespace erythro::studies

@@ -8,5 +8,8 @@ namespace erythro::studies {
 void catch_interrupts();
 // Whether SIGINT or SIGTERM has arrived since catch_interrupts().
 bool interrupted();
+// Forgets an interrupt that has arrived, for a process that goes on after it (the Python
+// module: the next call must not stop at once).
+void clear_interrupts();
 
 }  // namespace erythro::studies

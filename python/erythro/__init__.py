@@ -1,0 +1,229 @@
+"""erythro: the mechanics of the red blood cell's spectrin network (Li, Dao, Lim & Suresh,
+Biophys. J. 88:3707, 2005), from Python.
+
+Units as everywhere in erythro: lengths in nm, forces in pN, energies in pN nm; cell sizes in
+the results in um. Vertices are (N, 3) float64 arrays, triangles (M, 3) integer arrays.
+Meshes go in as an erythro.Mesh, a file's path (.off, .ply, .obj, .stl, .vtk, .vtp; nm unless
+mesh_units says otherwise) or a (vertices, triangles) pair. Parameters of Eq. 1 are keywords
+named as the keys of a scene file's [parameters] table (parameter_keys()). Errors raise
+erythro.Error (a ValueError) with the command line's messages. docs/python.md has the whole
+API.
+"""
+
+import os as _os
+
+from ._erythro import (  # noqa: F401  (re-exported)
+    Error,
+    Mesh,
+    Parameters,
+    make_network,
+    paper_network,
+    sphere_network,
+    tweezers_diameters,
+)
+from . import _erythro
+
+Error.__module__ = "erythro"  # as users name it
+
+__all__ = [
+    "Error", "Mesh", "Parameters", "Energy", "energy", "relax", "tweezers_ramp", "deflation",
+    "read_mesh", "write_mesh", "paper_network", "sphere_network", "make_network",
+    "tweezers_diameters", "read_experiment", "MILLS2004",
+]
+
+#: Mills et al. (2004) optical-tweezers data (the file `erythro stretch` compares with).
+MILLS2004 = _os.path.join(_erythro.source_dir, "studies", "data", "mills2004_tweezers.csv")
+
+
+def _units(mesh_units, scale_to_area_um2, skip_scale_check):
+    return {"mesh_units": mesh_units, "scale_to_area_um2": scale_to_area_um2,
+            "skip_scale_check": skip_scale_check}
+
+
+def read_mesh(path, mesh_units=None, scale_to_area_um2=None):
+    """Reads a mesh file (validated) and returns an erythro.Mesh in nm: the file's
+    coordinates times the unit's factor (mesh_units "nm", "um" or "m"; default nm), or scaled
+    so that the total area is scale_to_area_um2 (um^2), for dimensionless meshes."""
+    return _erythro._read_mesh(_os.fspath(path), _units(mesh_units, scale_to_area_um2, False))
+
+
+def write_mesh(path, mesh):
+    """Writes a Mesh (nm) in the format of the path's extension, atomically."""
+    mesh.write(_os.fspath(path))
+
+
+def read_experiment(path=MILLS2004):
+    """Optical-tweezers data (CSV: force_pN, axial_um, axial_err_um, transverse_um,
+    transverse_err_um) as a list of dicts with those keys."""
+    return _erythro._read_experiment(_os.fspath(path))
+
+
+class Energy(_erythro._Energy):
+    """The free energy of Eq. 1 on a network, with optional optical-tweezers dead loads.
+
+    Energy(mesh, parameters=None, *, reference_mesh=None, tweezers_force=0.0, coarse_grain=False,
+           mesh_units=None, scale_to_area_um2=None, skip_scale_check=False, **keywords)
+
+    mesh: an erythro.Mesh, a path or a (vertices, triangles) pair; its vertices are the
+      positions used when a method's x is None.
+    parameters: an erythro.Parameters; keywords (scene keys: k_bend=300, preset="deflation",
+      reference="per_link", ...) are applied over it.
+    reference_mesh: the reference geometry (desired area and volume; with the parameter
+      reference="per_link" every link's rest length): a Mesh, a path or an (N, 3) array [the
+      mesh itself].
+    tweezers_force: total force F (pN) on the 5% of vertices at largest and smallest x
+      (+F/N+ and -F/N- along x) [0: no load].
+    coarse_grain: scale the parameters to the network's mean link length
+      (Parameters::coarse_grained, docs/model.md) [False].
+    mesh_units, scale_to_area_um2, skip_scale_check: as for read_mesh; a network read from a
+      file or given must fit the model's scale (docs/cli.md, "Mesh units and the scale check")
+      unless skip_scale_check.
+
+    Methods (x: an (N, 3) array in nm, or None for the mesh's vertices):
+      value(x) -> float, total energy (pN nm); inf outside the energy's domain.
+      terms(x) -> dict: wlc, plaquette, bending, surface, volume, load, total (pN nm).
+      gradient(x) -> (N, 3) array, dF/dx (pN).
+      hessian(x, kind="exact") -> scipy.sparse.csr_matrix (3N, 3N), pN/nm, coordinates
+        ordered x0, y0, z0, x1, ...: the whole Hessian S + U C U^T, the global terms' low-rank
+        part included (dense where they are on; refused above about 6,000 rows: use
+        hessian_parts). kind="convex": the positive semi-definite approximation Newton uses
+        far from a minimum.
+      hessian_parts(x, kind="exact") -> (S, U, C): S the sparse part (csr, both triangles), U
+        (3N, k) and C (k, k) the low-rank part, H = S + U @ C @ U.T.
+      feasible(x) -> bool.
+      report(x) -> dict: what `erythro energy` prints.
+    Properties: mesh, vertices, reference, num_vertices, parameters (dict), area_desired_nm2,
+      volume_desired_nm3, active_terms, loads ((vertex indices, (n, 3) forces in pN)).
+    """
+
+    def __init__(self, mesh, parameters=None, *, reference_mesh=None, tweezers_force=0.0,
+                 coarse_grain=False, mesh_units=None, scale_to_area_um2=None,
+                 skip_scale_check=False, **keywords):
+        options = {"parameters": parameters, "reference_mesh": _mesh_arg(reference_mesh),
+                   "tweezers_force": float(tweezers_force), "coarse_grain": bool(coarse_grain)}
+        options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
+        super().__init__(_mesh_arg(mesh), options, keywords)
+
+
+def _mesh_arg(mesh):
+    return _os.fspath(mesh) if isinstance(mesh, _os.PathLike) else mesh
+
+
+def energy(mesh, parameters=None, **keywords):
+    """The `erythro energy MESH` report as a dict: energy by term (pN nm), area, volume,
+    counts, force residual, "mesh" (for a path) and the mesh-unit keys. Takes Energy's
+    arguments."""
+    return Energy(mesh, parameters, **keywords).report()
+
+
+def relax(mesh, parameters=None, *, solver="newton", accuracy=None, residual_pN=None,
+          decrement_kBT=None, verify=None, reference_mesh=None, tweezers_force=0.0,
+          coarse_grain=False, newton="trust-region", residual_max_pN=None, energy_rel=None,
+          max_iterations=None, time_limit_s=None, progress=False, mesh_units=None,
+          scale_to_area_um2=None, skip_scale_check=False, **keywords):
+    """Relaxes a network to its equilibrium shape under Eq. 1 (and the tweezers load), with the
+    certified ending of `erythro relax` (docs/cli.md, "Stopping and certification").
+
+    solver: "newton" (CHOLMOD), "lbfgs" (NLopt; cannot be interrupted mid-run), "fire" or
+      "cgmd". newton: "trust-region" or "levenberg-marquardt".
+    Stopping: accuracy (relative error estimate of the shape's numbers) [1e-4]; residual_pN
+      (RMS force, pN; alone, instead of accuracy); decrement_kBT; verify [True];
+      residual_max_pN, energy_rel, max_iterations [10000], time_limit_s.
+    Other arguments as for Energy; progress prints the solver's lines on stderr.
+
+    Returns the `erythro relax` summary.json as a dict (energy by term, solver report:
+    converged, minimum ("verified", "saddle", "unverified"), lowest_eigenvalue_pN_per_nm,
+    iterations, estimates; shape metrics in um; stopping), with "vertices" (N, 3) nm,
+    "triangles" and "relaxed" (an erythro.Mesh). Ctrl-C raises KeyboardInterrupt.
+    """
+    options = {"parameters": parameters, "solver": solver, "accuracy": accuracy,
+               "residual_pN": residual_pN, "decrement_kBT": decrement_kBT, "verify": verify,
+               "reference_mesh": _mesh_arg(reference_mesh),
+               "tweezers_force": float(tweezers_force),
+               "coarse_grain": bool(coarse_grain), "newton": newton,
+               "residual_max_pN": residual_max_pN, "energy_rel": energy_rel,
+               "max_iterations": max_iterations, "time_limit_s": time_limit_s,
+               "progress": bool(progress)}
+    options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
+    return _erythro._relax(_mesh_arg(mesh), options, keywords)
+
+
+def tweezers_ramp(mesh=None, parameters=None, *, scene=None, reference_mesh=None, level=None,
+                  vertices=None, seed=None, shape=None, coarse_grain=None, force_max_pN=None,
+                  steps=None, snapshots_pN=None, solver=None, accuracy=None, residual_pN=None,
+                  decrement_kBT=None, verify=None, experiment=None, out=None, resume=False,
+                  progress=False, mesh_units=None, scale_to_area_um2=None,
+                  skip_scale_check=None, **keywords):
+    """The optical-tweezers force ramp of `erythro stretch` (paper Figs. 6-8): F from 0 to
+    force_max_pN [200] in `steps` [10] quasi-static Newton steps on the 5% of vertices at each
+    end along x, each step a certified equilibrium.
+
+    The network: `mesh` (a Mesh or a path; reference_mesh its reference geometry), else the
+    scene's [network], else generated: level [6], vertices [28673], seed [1], shape
+    ["biconcave"] (stress-free where it starts: reference="per_link" unless given), and
+    coarse-grained to its mean link when that is off L0 by more than 5% (coarse_grain
+    overrides). scene: a stretch scene file (e.g. studies/scenes/fig8.toml); keywords override
+    its keys, which have the same names ([stretch] force_max_pN, steps, ...; [parameters]).
+    experiment: a tweezers CSV (e.g. erythro.MILLS2004) to compare with. out: a directory
+    for tweezers.csv, snapshots and the checkpoint (resume=True continues an interrupted ramp
+    there) [a temporary one]. Stopping as for relax.
+
+    Returns a dict: "curve" (numpy arrays force_pN, axial_um, axial_err_um, transverse_um,
+    transverse_err_um), "steps" (per step: the relax summary with force and diameters),
+    "converged", "parameters", "network", "snapshots" {F: (N, 3) vertices}, "start" (Mesh),
+    "triangles", and "experiment" (the comparison) when given. Ctrl-C raises
+    KeyboardInterrupt (with `out`, the steps done are in its checkpoint).
+    """
+    options = dict(scene=scene, mesh=_mesh_arg(mesh), reference_mesh=_mesh_arg(reference_mesh),
+                   level=level, vertices=vertices, seed=seed, shape=shape,
+                   coarse_grain=coarse_grain, force_max_pN=force_max_pN, steps=steps,
+                   snapshots_pN=snapshots_pN, solver=solver, accuracy=accuracy,
+                   residual_pN=residual_pN, decrement_kBT=decrement_kBT, verify=verify,
+                   experiment=experiment, out=_path_or_none(out), resume=bool(resume),
+                   progress=bool(progress), parameters=parameters)
+    options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
+    return _erythro._tweezers_ramp(options, keywords)
+
+
+def deflation(mesh=None, parameters=None, *, scene=None, level=None, vertices=None, seed=None,
+              coarse_grain=None, k_bend_kBT=None, inplane_scaled_k_bend_kBT=None,
+              inplane_scale=None, area_um2=None, final_volume_fraction=None, steps=None,
+              start_perturbation_nm=None, mode_perturbation_nm=None, eigenvalues=None,
+              stability=None, critical_bisections=None, solver=None, accuracy=None,
+              residual_pN=None, decrement_kBT=None, verify=None, final_residual_pN=None,
+              out=None, progress=False, mesh_units=None, scale_to_area_um2=None,
+              skip_scale_check=None, **keywords):
+    """The volume-deflation study of `erythro deflate` (paper Fig. 5, Eqs. 16-17): a spherical
+    network scaled to area_um2 [134.1], its in-plane energy referenced to the sphere, deflated
+    at fixed area to final_volume_fraction [0.65] of its volume in `steps` [10], for each
+    bending constant in k_bend_kBT [69, 200, 1000, 4000] and, with the in-plane energy scaled
+    by inplane_scale [0.01], each in inplane_scaled_k_bend_kBT [69]. The biconcave branch is
+    started from the Eq. 14 shape; end states are classified and their lowest `eigenvalues`
+    [4] Hessian eigenvalues found (stability [True]); critical_bisections [4] for Eq. 17.
+
+    The network: `mesh` (a Mesh or a path), else the scene's [network], else generated on
+    the sphere: level [6], vertices [28673], seed [1]; the preset defaults to "deflation".
+    scene: a deflate scene (studies/scenes/fig5.toml); keywords override its keys. out: a
+    directory for deflation.json and the end-state meshes [a temporary one].
+
+    Returns deflation.json as a dict ("cases": per case the ground state's shape, energy,
+    reduced volume, diameters, and "branches", each with its "vertices" (N, 3) nm), with
+    "sphere" (the start Mesh) and "triangles". Ctrl-C raises KeyboardInterrupt.
+    """
+    options = dict(scene=scene, mesh=_mesh_arg(mesh), reference_mesh=None, level=level,
+                   vertices=vertices, seed=seed, shape=None, coarse_grain=coarse_grain,
+                   k_bend_kBT=k_bend_kBT, inplane_scaled_k_bend_kBT=inplane_scaled_k_bend_kBT,
+                   inplane_scale=inplane_scale, area_um2=area_um2,
+                   final_volume_fraction=final_volume_fraction, steps=steps,
+                   start_perturbation_nm=start_perturbation_nm,
+                   mode_perturbation_nm=mode_perturbation_nm, eigenvalues=eigenvalues,
+                   stability=stability, critical_bisections=critical_bisections, solver=solver,
+                   accuracy=accuracy, residual_pN=residual_pN, decrement_kBT=decrement_kBT,
+                   verify=verify, final_residual_pN=final_residual_pN, out=_path_or_none(out),
+                   progress=bool(progress), parameters=parameters)
+    options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
+    return _erythro._deflation(options, keywords)
+
+
+def _path_or_none(p):
+    return None if p is None else _os.fspath(p)

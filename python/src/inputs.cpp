@@ -1,0 +1,195 @@
+#include "inputs.hpp"
+
+#include <pybind11/stl.h>
+
+#include <cstdio>
+
+#include "mesh/error.hpp"
+#include "mesh/io.hpp"
+#include "studies/cli_params.hpp"
+
+namespace erythro::python {
+
+ParameterOverrides to_overrides(const py::dict& keywords) {
+  ParameterOverrides o;
+  for (const auto& [k, v] : keywords) {
+    const std::string key = py::str(k);
+    if (py::isinstance<py::bool_>(v) || v.is_none())
+      throw Error("parameter " + key + ": expected a number or a string, got " +
+                  std::string(py::str(v)));
+    if (py::isinstance<py::str>(v))
+      o[key] = v.cast<std::string>();
+    else if (const auto path = as_path(v))
+      o[key] = *path;
+    else {
+      try {
+        o[key] = v.cast<double>();
+      } catch (const py::cast_error&) {
+        throw Error("parameter " + key + ": expected a number or a string, got " +
+                    std::string(py::str(v)));
+      }
+    }
+  }
+  return o;
+}
+
+// Temporary, until studies/parameter_settings.hpp lands on main: the keywords become the
+// command line's flags (scene key k_bend is flag --k-bend) and go through the program's own
+// parser, so that no parameter list is written here.
+core::Parameters resolve_parameters(const studies::Scene& scene, const ParameterOverrides& given,
+                                    const std::string& default_preset, bool network) {
+  CLI::App app("parameters");
+  studies::ParameterFlags flags(default_preset);
+  flags.add_to(app, network ? studies::ParameterFlags::Scope::network
+                            : studies::ParameterFlags::Scope::lattice);
+  std::vector<std::string> args;
+  for (const auto& [key, value] : given) {
+    std::string flag = "--" + key;
+    for (char& c : flag)
+      if (c == '_') c = '-';
+    if (!app.get_option_no_throw(flag)) throw Error("unknown parameter '" + key + "'");
+    // --flag=value: a negative number must not read as a flag.
+    if (const double* d = std::get_if<double>(&value)) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.17g", *d);
+      args.push_back(flag + "=" + text);
+    } else {
+      args.push_back(flag + "=" + std::get<std::string>(value));
+    }
+  }
+  std::reverse(args.begin(), args.end());  // CLI11 parses a reversed vector
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    throw Error("parameters: " + std::string(e.what()));
+  }
+  return flags.resolve(scene);
+}
+
+ParameterOverrides merge_overrides(const py::handle& parameters, const py::dict& keywords) {
+  ParameterOverrides o;
+  if (!parameters.is_none()) o = parameters.cast<const PyParameters&>().overrides;
+  for (auto& [k, v] : to_overrides(keywords)) o[k] = v;
+  return o;
+}
+
+studies::MeshUnits mesh_units(const py::dict& options) {
+  studies::MeshUnits u;
+  u.unit = optional_option<std::string>(options, "mesh_units");
+  u.scale_to_area_um2 = optional_option<double>(options, "scale_to_area_um2");
+  u.skip_scale_check = optional_option<bool>(options, "skip_scale_check").value_or(false);
+  u.validate("mesh units");
+  return u;
+}
+
+mesh::Surface to_surface(const py::handle& mesh, const studies::MeshUnits& units) {
+  if (py::isinstance<mesh::Surface>(mesh)) return mesh.cast<mesh::Surface>();
+  if (const auto path = as_path(mesh)) return studies::read_scaled(*path, units);
+  if (py::isinstance<py::tuple>(mesh) || py::isinstance<py::list>(mesh)) {
+    const py::sequence pair = py::reinterpret_borrow<py::sequence>(mesh);
+    if (pair.size() == 2)
+      return mesh::make_surface(to_points(pair[0], "vertices"), to_triangles(pair[1], "triangles"),
+                                "mesh");
+  }
+  throw Error("expected an erythro.Mesh, a mesh file's path or a (vertices, triangles) pair, got " +
+              std::string(py::str(py::type::of(mesh))));
+}
+
+Input read_input(const py::handle& mesh, const py::handle& reference, double tweezers_force,
+                 const studies::MeshUnits& units) {
+  Input in;
+  const std::optional<std::string> path = as_path(mesh);
+  const std::optional<std::string> reference_path = as_path(reference);
+  if (path && (reference.is_none() || reference_path)) {
+    // Files: exactly what the program reads (both scaled by the mesh's factor).
+    in.network = studies::read_network(*path, reference_path.value_or(""), tweezers_force, units);
+    in.source = *path;
+    in.reference_source = reference_path.value_or("");
+    return in;
+  }
+  in.network.surface = to_surface(mesh, units);
+  if (path) in.source = *path;
+  const mesh::Surface& s = in.network.surface;
+  in.network.reference = s.x;
+  if (reference_path) {
+    const mesh::Surface r = studies::read_scaled(*reference_path, units);
+    if (r.topology.triangles() != s.topology.triangles())
+      throw Error(*reference_path + ": the reference mesh must have the same triangles as " +
+                  in.source);
+    in.network.reference = r.x;
+    in.reference_source = *reference_path;
+  } else if (py::isinstance<mesh::Surface>(reference)) {
+    const auto& r = reference.cast<const mesh::Surface&>();
+    if (r.topology.triangles() != s.topology.triangles())
+      throw Error("reference: the reference mesh must have the same triangles as the mesh");
+    in.network.reference = r.x;
+  } else if (!reference.is_none()) {
+    in.network.reference = to_points(reference, "reference", s.topology.num_vertices());
+  }
+  if (tweezers_force != 0) in.network.loads = core::tweezers_loads(s.x, tweezers_force);
+  return in;
+}
+
+std::optional<double> StudyOptions::number(const char* key) const {
+  const auto from_scene = scene_.number(scene_key(key));
+  return given(key) ? options_[key].cast<double>() : from_scene;
+}
+
+std::optional<int64_t> StudyOptions::integer(const char* key) const {
+  const auto from_scene = scene_.integer(scene_key(key));
+  return given(key) ? options_[key].cast<int64_t>() : from_scene;
+}
+
+std::optional<bool> StudyOptions::boolean(const char* key) const {
+  const auto from_scene = scene_.boolean(scene_key(key));
+  return given(key) ? options_[key].cast<bool>() : from_scene;
+}
+
+std::optional<std::string> StudyOptions::text(const char* key) const {
+  const auto from_scene = scene_.string(scene_key(key));
+  return given(key) ? options_[key].cast<std::string>() : from_scene;
+}
+
+std::optional<std::vector<double>> StudyOptions::numbers(const char* key) const {
+  const auto from_scene = scene_.numbers(scene_key(key));
+  return given(key) ? options_[key].cast<std::vector<double>>() : from_scene;
+}
+
+std::optional<std::string> StudyOptions::file(const char* key) const {
+  const auto from_scene = scene_.file(scene_key(key));
+  if (!given(key)) return from_scene;
+  const auto path = as_path(options_[key]);
+  if (!path) throw Error(std::string(key) + ": expected a path");
+  return path;
+}
+
+std::string StudyOptions::where(const char* key) const {
+  return scene_.where(scene_key(key), key);
+}
+
+studies::Stopping stopping(const StudyOptions& o) {
+  studies::Stopping s;
+  const auto accuracy = o.number("accuracy");
+  const auto residual = o.number("residual_pN");
+  const auto decrement = o.number("decrement_kBT");
+  if (accuracy) {
+    if (!(*accuracy >= 0 && *accuracy < 1))
+      throw Error(o.where("accuracy") + ": accuracy must be in [0, 1), not " +
+                  std::to_string(*accuracy));
+    s.accuracy = *accuracy;
+  }
+  if (residual) {
+    if (!(*residual > 0)) throw Error(o.where("residual_pN") + ": residual_pN must be positive");
+    s.residual_pN = *residual;
+    if (!accuracy) s.accuracy = 0;
+  }
+  if (decrement) {
+    if (!(*decrement > 0))
+      throw Error(o.where("decrement_kBT") + ": decrement_kBT must be positive");
+    s.decrement_kBT = *decrement;
+  }
+  if (auto v = o.boolean("verify")) s.verify = *v;
+  return s;
+}
+
+}  // namespace erythro::python

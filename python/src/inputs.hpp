@@ -1,0 +1,103 @@
+#pragma once
+// What the Python functions take: networks (a Mesh, a file, or vertex and triangle arrays), the
+// parameters of Eq. 1 as keywords, mesh units and the stopping rule.
+#include <map>
+#include <string>
+#include <variant>
+
+#include "convert.hpp"
+#include "core/energy.hpp"
+#include "mesh/surface.hpp"
+#include "studies/cli_params.hpp"  // studies::to_json(Parameters)
+#include "studies/mesh_units.hpp"
+#include "studies/network.hpp"
+#include "studies/relax.hpp"
+#include "studies/scene.hpp"
+
+namespace erythro::python {
+
+// Scene key -> value, as the scene file's [parameters] table ("k_bend" -> 300.0, "link_law" ->
+// "fene", "preset" -> "deflation").
+using ParameterOverrides = std::map<std::string, std::variant<double, std::string>>;
+
+// Python keywords as overrides: numbers (not bools) and strings; throws erythro::Error for any
+// other type, naming the key.
+ParameterOverrides to_overrides(const py::dict& keywords);
+
+// The parameters of a run: `default_preset` unless "preset" is given, then the scene's
+// [parameters] keys, then the overrides; validated. Throws erythro::Error naming an unknown key
+// or an out-of-range value. `network` false: only the keys of the flat lattice.
+core::Parameters resolve_parameters(const studies::Scene& scene, const ParameterOverrides& given,
+                                    const std::string& default_preset = "tweezers",
+                                    bool network = true);
+
+// erythro.Parameters: the overrides it was made from (what later keywords add to) and their
+// resolution.
+struct PyParameters {
+  ParameterOverrides overrides;
+  core::Parameters resolved;
+};
+
+// A `parameters=` argument (None, or an erythro.Parameters) with keyword overrides on top.
+ParameterOverrides merge_overrides(const py::handle& parameters, const py::dict& keywords);
+
+// The unit keywords of every function that reads a mesh file (studies/mesh_units.hpp).
+studies::MeshUnits mesh_units(const py::dict& options);
+
+// A network and where it came from: its surface, reference geometry and loads, as
+// studies::read_network gives them for a file.
+struct Input {
+  studies::NetworkInput network;
+  std::string source = "mesh", reference_source;  // file names, for messages
+};
+// `mesh`: an erythro.Mesh, a path, or a (vertices, triangles) pair; `reference`: None (the
+// mesh itself), a Mesh, a path or an (N, 3) array. (Not `reference`: that is the parameter
+// choosing the global or per-link reference.)
+Input read_input(const py::handle& mesh, const py::handle& reference, double tweezers_force,
+                 const studies::MeshUnits& units);
+mesh::Surface to_surface(const py::handle& mesh, const studies::MeshUnits& units = {});
+
+// A study's settings: each the keyword if given (not None), else the scene's `<table>.<key>`,
+// else unset. The scene is asked even where a keyword overrides it, so that its key counts as
+// known (Scene::check_known).
+class StudyOptions {
+ public:
+  StudyOptions(const py::dict& options, const studies::Scene& scene, std::string table)
+      : options_(options), scene_(scene), table_(std::move(table)) {}
+  std::optional<double> number(const char* key) const;
+  std::optional<int64_t> integer(const char* key) const;
+  std::optional<bool> boolean(const char* key) const;
+  std::optional<std::string> text(const char* key) const;
+  std::optional<std::vector<double>> numbers(const char* key) const;
+  // A file: the scene's value is resolved against the scene's directory.
+  std::optional<std::string> file(const char* key) const;
+  // "path:line" of the scene's value, for messages about it.
+  std::string where(const char* key) const;
+  const studies::Scene& scene() const { return scene_; }
+
+ private:
+  std::string scene_key(const char* key) const { return table_ + "." + key; }
+  bool given(const char* key) const { return options_.contains(key) && !options_[key].is_none(); }
+  const py::dict& options_;
+  const studies::Scene& scene_;
+  std::string table_;
+};
+
+// The `accuracy`, `residual_pN`, `decrement_kBT` and `verify` settings over the defaults of
+// studies::Stopping; a residual given without an accuracy replaces the accuracy rule, as on
+// the command line.
+studies::Stopping stopping(const StudyOptions& options);
+
+// An option that the Python wrapper always passes.
+template <class T>
+T option(const py::dict& options, const char* key) {
+  return options[key].cast<T>();
+}
+// ... or None.
+template <class T>
+std::optional<T> optional_option(const py::dict& options, const char* key) {
+  if (!options.contains(key) || options[key].is_none()) return std::nullopt;
+  return options[key].cast<T>();
+}
+
+}  // namespace erythro::python

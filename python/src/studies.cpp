@@ -1,0 +1,428 @@
+// The solvers and studies: erythro.relax (studies::relax, as `erythro relax`), the tweezers
+// ramp (studies::tweezers_ramp, as `erythro stretch`) and the deflation study
+// (studies::run_deflation, as `erythro deflate`). Each releases the GIL while it runs and turns
+// Ctrl-C into KeyboardInterrupt.
+#include <pybind11/stl.h>
+
+#include <filesystem>
+#include <iostream>
+#include <random>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "inputs.hpp"
+#include "mesh/error.hpp"
+#include "mesh/io.hpp"
+#include "studies/checkpoint.hpp"
+#include "studies/cli_params.hpp"
+#include "studies/deflation.hpp"
+#include "studies/experiment.hpp"
+#include "studies/interrupt.hpp"
+#include "studies/tweezers.hpp"
+
+namespace erythro::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The output directory of a study: `out`, or a fresh temporary one removed afterwards (the
+// studies write their results there as they go).
+class OutputDir {
+ public:
+  explicit OutputDir(const std::optional<std::string>& out) {
+    if (out) {
+      path_ = *out;
+    } else {
+      std::random_device rd;
+      path_ =
+          (fs::temp_directory_path() / ("erythro-" + std::to_string(rd()) + std::to_string(rd())))
+              .string();
+      temporary_ = true;
+    }
+    fs::create_directories(path_);
+  }
+  ~OutputDir() {
+    std::error_code ec;
+    if (temporary_) fs::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  bool temporary_ = false;
+};
+
+// The start network of a study: the `mesh` keyword (a Mesh or a file), else the scene's
+// [network] and the generator keywords over `defaults`. Returns the spec (for describe()) with
+// the start; `in_memory` says the start came from a Mesh object.
+struct Start {
+  studies::NetworkSpec spec;
+  studies::StartNetwork network;
+  std::string source;  // what messages call it
+  bool from_file_or_mesh = false;
+};
+
+studies::MeshUnits units_over(const py::dict& options, studies::MeshUnits u) {
+  const auto unit = optional_option<std::string>(options, "mesh_units");
+  const auto area = optional_option<double>(options, "scale_to_area_um2");
+  if (unit && area)
+    throw Error("mesh_units and scale_to_area_um2 exclude each other (the area sets the scale)");
+  if (unit) u = {unit, std::nullopt, u.skip_scale_check};
+  if (area) u = {std::nullopt, area, u.skip_scale_check};
+  if (optional_option<bool>(options, "skip_scale_check").value_or(false)) u.skip_scale_check = true;
+  u.validate("mesh units");
+  return u;
+}
+
+studies::NetworkSpec network_spec(const py::dict& options, const studies::Scene& scene,
+                                  studies::NetworkSpec defaults) {
+  studies::NetworkSpec spec = studies::NetworkSpec::from_scene(scene, std::move(defaults));
+  if (auto v = optional_option<int>(options, "level")) spec.level = *v;
+  if (auto v = optional_option<int>(options, "vertices")) spec.vertices = *v;
+  if (auto v = optional_option<uint64_t>(options, "seed")) spec.seed = *v;
+  if (auto v = optional_option<std::string>(options, "shape")) spec.shape = *v;
+  if (auto v = optional_option<bool>(options, "coarse_grain")) spec.coarse_grain = *v;
+  if (spec.shape != "sphere" && spec.shape != "biconcave")
+    throw Error("shape must be \"sphere\" or \"biconcave\", not \"" + spec.shape + "\"");
+  if (spec.level < 1 || spec.level > 8) throw Error("level must be 1 to 8");
+  spec.units = units_over(options, spec.units);
+  return spec;
+}
+
+Start start_network(const py::dict& options, const studies::Scene& scene,
+                    studies::NetworkSpec defaults, double L0_nm) {
+  Start s;
+  s.spec = network_spec(options, scene, std::move(defaults));
+  const py::handle mesh = options["mesh"];
+  if (mesh.is_none()) {
+    s.network = studies::make_network(s.spec, L0_nm);
+    s.source = s.spec.describe();
+    return s;
+  }
+  Input in = read_input(mesh, options["reference_mesh"], 0.0, s.spec.units);
+  s.source = in.source;
+  s.from_file_or_mesh = true;
+  if (const auto path = as_path(mesh)) s.spec.mesh = *path;
+  if (const auto path = as_path(options["reference_mesh"])) s.spec.reference_mesh = *path;
+  s.network.surface = std::move(in.network.surface);
+  s.network.reference = std::move(in.network.reference);
+  s.network.coarse_grain = s.spec.coarse_grain.value_or(false);
+  if (s.network.coarse_grain) s.network.mean_link_nm = studies::mean_link_length(s.network.surface);
+  return s;
+}
+
+// The scale check of a start read from a file or given as a Mesh (generated ones fit).
+void check_start_scale(const Start& s, const core::Parameters& params) {
+  if (!s.from_file_or_mesh) return;
+  const mesh::Surface& net = s.network.surface;
+  studies::check_input_scale(net.topology, net.x, s.network.reference, s.source,
+                             s.spec.reference_mesh, params, s.network.coarse_grain, s.spec.units);
+}
+
+void require_feasible_start(const Start& s, const core::Parameters& params) {
+  const core::Energy e0(s.network.surface.topology, params, s.network.reference);
+  if (!e0.evaluate(s.network.surface.x).feasible)
+    throw Error(s.source + ": the start is outside the energy's domain: " +
+                core::describe_infeasibility(e0, s.network.surface.x));
+}
+
+studies::Scene read_scene(const py::dict& options, const char* study) {
+  const auto path = as_path(options["scene"]);
+  if (!options["scene"].is_none() && !path) throw Error("scene: expected a path");
+  studies::Scene scene = path ? studies::Scene::read(*path) : studies::Scene();
+  scene.expect_study(study);
+  return scene;
+}
+
+py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::dict& kw) {
+  const studies::MeshUnits units = mesh_units(options);
+  Input in =
+      read_input(mesh, options["reference_mesh"], option<double>(options, "tweezers_force"), units);
+  mesh::Surface& s = in.network.surface;
+  core::Parameters params =
+      resolve_parameters(studies::Scene(), merge_overrides(options["parameters"], kw));
+  const bool coarse_grain = option<bool>(options, "coarse_grain");
+  if (coarse_grain) params = params.coarse_grained(studies::mean_link_length(s));
+  studies::check_input_scale(s.topology, s.x, in.network.reference, in.source, in.reference_source,
+                             params, coarse_grain, units);
+  const core::Energy energy(s.topology, params, in.network.reference, in.network.loads);
+  if (!energy.evaluate(s.x).feasible)
+    throw Error(in.source + ": the start is outside the energy's domain: " +
+                core::describe_infeasibility(energy, s.x));
+
+  studies::RelaxSettings settings;
+  const studies::Scene no_scene;
+  const studies::Stopping stop_rule = stopping(StudyOptions(options, no_scene, ""));
+  stop_rule.apply_to(settings);
+  settings.solver = studies::solver_from_string(option<std::string>(options, "solver"));
+  const auto newton = option<std::string>(options, "newton");
+  if (newton == "levenberg-marquardt")
+    settings.globalization = minimizers::Globalization::levenberg_marquardt;
+  else if (newton != "trust-region")
+    throw Error("newton must be \"trust-region\" or \"levenberg-marquardt\", not \"" + newton +
+                "\"");
+  auto& tol = settings.tolerances;
+  if (auto v = optional_option<double>(options, "residual_max_pN")) tol.residual_max_pN = *v;
+  if (auto v = optional_option<double>(options, "energy_rel")) tol.energy_rel = *v;
+  if (auto v = optional_option<int>(options, "max_iterations")) tol.max_iterations = *v;
+  if (auto v = optional_option<double>(options, "time_limit_s")) tol.max_wall_s = *v;
+  if (!(tol.max_iterations > 0)) throw Error("max_iterations must be positive");
+  if (!(tol.max_wall_s > 0)) throw Error("time_limit_s must be positive");
+  if (option<bool>(options, "progress")) settings.log = &std::cerr;
+  settings.stop = studies::interrupted;
+
+  minimizers::Report r;
+  bool stopped = false;
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    const InterruptScope interrupts;
+    try {
+      r = studies::relax(energy, s.x, settings);
+      j = studies::relax_summary(energy, s.x, r);
+    } catch (const studies::RelaxStopped&) {
+      stopped = true;
+    }
+    stopped = stopped || interrupts.stopped();
+  }
+  if (stopped) raise_keyboard_interrupt("erythro.relax: interrupted");
+  if (in.source != "mesh") j["mesh"] = in.source;
+  j["stopping"] = stop_rule.to_json();
+  j.update(units.to_json());
+  py::dict out = to_python(j);
+  out["vertices"] = from_points(s.x);
+  out["triangles"] = from_triangles(s.topology.triangles());
+  out["relaxed"] = py::cast(s);
+  return out;
+}
+
+py::dict curve_arrays(const std::vector<studies::TweezersPoint>& curve) {
+  const auto n = static_cast<py::ssize_t>(curve.size());
+  py::array_t<double> F(n), a(n), ae(n), t(n), te(n);
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const auto& p = curve[i];
+    F.mutable_at(i) = p.force_pN, a.mutable_at(i) = p.axial_um, ae.mutable_at(i) = p.axial_err_um;
+    t.mutable_at(i) = p.transverse_um, te.mutable_at(i) = p.transverse_err_um;
+  }
+  py::dict d;
+  d["force_pN"] = F, d["axial_um"] = a, d["axial_err_um"] = ae;
+  d["transverse_um"] = t, d["transverse_err_um"] = te;
+  return d;
+}
+
+py::dict tweezers_study(const py::dict& options, const py::dict& kw) {
+  const studies::Scene scene = read_scene(options, "stretch");
+  const StudyOptions o(options, scene, "stretch");
+  studies::RampSettings rs;
+  rs.force_max_pN = o.number("force_max_pN").value_or(200);
+  rs.steps = static_cast<int>(o.integer("steps").value_or(10));
+  rs.snapshots_pN = o.numbers("snapshots_pN").value_or(std::vector<double>{});
+  const std::string solver = o.text("solver").value_or("newton");
+  const studies::Stopping stop_rule = stopping(o);
+  const std::string experiment_file = o.file("experiment").value_or("");
+  // One ramp per call: a scene's list of bending models (Fig. 7) is a loop for the caller.
+  const auto models = scene.strings("stretch.bending_models");
+  if (models && models->size() > 1)
+    throw Error(scene.where("stretch.bending_models") +
+                ": stretch.bending_models: erythro.tweezers_ramp runs one model; call it once "
+                "per model with bending=...");
+  scene.boolean("stretch.plot");  // known; the module draws no figures
+  if (!(rs.force_max_pN > 0 && std::isfinite(rs.force_max_pN)))
+    throw Error(o.where("force_max_pN") + ": force_max_pN must be positive");
+  if (rs.steps < 1) throw Error(o.where("steps") + ": steps must be at least 1");
+  ParameterOverrides given = merge_overrides(options["parameters"], kw);
+  if (models && models->size() == 1 && !given.count("bending")) given["bending"] = models->front();
+  core::Parameters params = resolve_parameters(scene, given, "tweezers");
+  const bool reference_chosen =
+      given.count("reference") || scene.string("parameters.reference").has_value();
+  Start start = start_network(options, scene, {}, params.L0_nm);
+  scene.check_known();
+  // A generated network is stress-free where it starts (the liquefied network's state) unless
+  // the reference is chosen explicitly, as in `erythro stretch`.
+  if (!start.from_file_or_mesh && start.spec.generated() && !reference_chosen)
+    params.reference = core::Reference::per_link;
+  if (start.network.coarse_grain) params = params.coarse_grained(start.network.mean_link_nm);
+  if (start.from_file_or_mesh)
+    check_start_scale(start, params);
+  else
+    studies::check_input_scale(start.spec, start.network, params);
+  rs.relax.solver = studies::solver_from_string(solver);
+  stop_rule.apply_to(rs.relax);
+  rs.progress = option<bool>(options, "progress");
+  const std::vector<studies::TweezersPoint> experiment =
+      experiment_file.empty() ? std::vector<studies::TweezersPoint>{}
+                              : studies::read_tweezers_csv(experiment_file);
+  require_feasible_start(start, params);
+
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  const mesh::Surface& net = start.network.surface;
+  const nlohmann::json fingerprint = {{"network", start.source},
+                                      {"reference_mesh", start.spec.reference_mesh},
+                                      {"start", studies::positions_hash(net.x)},
+                                      {"vertices", net.topology.num_vertices()},
+                                      {"parameters", studies::to_json(params)},
+                                      {"force_max_pN", rs.force_max_pN},
+                                      {"steps", rs.steps},
+                                      {"snapshots_pN", rs.snapshots_pN},
+                                      {"solver", solver},
+                                      {"stopping", stop_rule.to_json()},
+                                      {"mesh_input", start.spec.units_json()}};
+  studies::RampResult r;
+  {
+    py::gil_scoped_release release;
+    const InterruptScope interrupts;
+    r = studies::tweezers_ramp(net, start.network.reference, params, rs, dir.path(),
+                               option<bool>(options, "resume"), fingerprint);
+  }
+  if (r.interrupted) raise_keyboard_interrupt("erythro.tweezers_ramp: interrupted");
+  nlohmann::json j = {{"network", start.source},
+                      {"vertices", net.topology.num_vertices()},
+                      {"coarse_grained", start.network.coarse_grain},
+                      {"parameters", studies::to_json(params)},
+                      {"loaded_vertices_per_end", core::tweezers_loads(net.x, 1.0).size() / 2},
+                      {"converged", r.converged},
+                      {"resumed_steps", r.resumed_steps},
+                      {"steps", r.steps}};
+  j.update(start.spec.units_json());
+  if (!scene.empty()) j["scene"] = scene.path();
+  if (!experiment.empty())
+    j["experiment"] = studies::compare_with_experiment(r.curve, experiment, experiment_file,
+                                                       dir.path(), rs.progress);
+  py::dict out = to_python(j);
+  out["curve"] = curve_arrays(r.curve);
+  py::dict snapshots;
+  for (const auto& [F, x] : r.snapshots) snapshots[py::float_(F)] = from_points(x);
+  out["snapshots"] = snapshots;
+  out["start"] = py::cast(net);
+  out["triangles"] = from_triangles(net.topology.triangles());
+  return out;
+}
+
+py::dict deflation_study(const py::dict& options, const py::dict& kw) {
+  const studies::Scene scene = read_scene(options, "deflate");
+  const StudyOptions o(options, scene, "deflate");
+  studies::DeflationSettings ds;
+  const auto k_values = o.numbers("k_bend_kBT").value_or(std::vector<double>{69, 200, 1000, 4000});
+  const auto scaled_k = o.numbers("inplane_scaled_k_bend_kBT").value_or(std::vector<double>{69});
+  const double inplane_scale = o.number("inplane_scale").value_or(0.01);
+  const double area_um2 = o.number("area_um2").value_or(134.1);
+  ds.final_volume_fraction = o.number("final_volume_fraction").value_or(0.65);
+  ds.steps = static_cast<int>(o.integer("steps").value_or(10));
+  ds.start_perturbation_nm = o.number("start_perturbation_nm").value_or(1.0);
+  ds.mode_perturbation_nm = o.number("mode_perturbation_nm").value_or(50.0);
+  ds.eigenvalues = static_cast<int>(o.integer("eigenvalues").value_or(4));
+  ds.stability = o.boolean("stability").value_or(true);
+  ds.critical_bisections = static_cast<int>(o.integer("critical_bisections").value_or(4));
+  const std::string solver = o.text("solver").value_or("newton");
+  const studies::Stopping stop_rule = stopping(o);
+  ds.final_residual_pN = o.number("final_residual_pN").value_or(1e-7);
+  scene.boolean("deflate.plot");  // known; the module draws no figures
+  if (!(ds.final_residual_pN > 0))
+    throw Error(o.where("final_residual_pN") + ": final_residual_pN must be positive");
+  if (!(ds.final_volume_fraction > 0 && ds.final_volume_fraction <= 1))
+    throw Error(o.where("final_volume_fraction") + ": final_volume_fraction must be in (0, 1]");
+  if (ds.steps < 1) throw Error(o.where("steps") + ": steps must be at least 1");
+  if (ds.eigenvalues < 1) throw Error(o.where("eigenvalues") + ": eigenvalues must be at least 1");
+  if (!(area_um2 > 0)) throw Error(o.where("area_um2") + ": area_um2 must be positive");
+  if (!(inplane_scale >= 0)) throw Error(o.where("inplane_scale") + ": inplane_scale must be >= 0");
+  for (double k : k_values)
+    if (!(k > 0)) throw Error(o.where("k_bend_kBT") + ": k_bend_kBT values must be positive");
+  core::Parameters params =
+      resolve_parameters(scene, merge_overrides(options["parameters"], kw), "deflation");
+  studies::NetworkSpec defaults;
+  defaults.shape = "sphere";
+  Start start = start_network(options, scene, defaults, params.L0_nm);
+  scene.check_known();
+  if (start.spec.shape != "sphere") throw Error("shape: deflation starts from the sphere");
+  ds.seed = start.spec.seed;
+  {
+    core::Parameters p = params;  // the reference deflation uses
+    p.reference = core::Reference::per_link;
+    if (start.from_file_or_mesh)
+      check_start_scale(start, p);
+    else
+      studies::check_input_scale(start.spec, start.network, p);
+  }
+  // The paper's sphere: area 134.1 um^2 (pi D0^2); the network is scaled to it exactly.
+  mesh::Surface sphere = std::move(start.network.surface);
+  sphere.x *= std::sqrt(area_um2 * 1e6 / mesh::total_area(sphere.topology, sphere.x));
+  if (start.network.coarse_grain) params = params.coarse_grained(studies::mean_link_length(sphere));
+  ds.relax.solver = studies::solver_from_string(solver);
+  stop_rule.apply_to(ds.relax);
+  ds.relax.stop = studies::interrupted;
+  ds.progress = option<bool>(options, "progress");
+  std::vector<studies::DeflationCase> cases;
+  for (double k : k_values) cases.push_back({k, 1.0});
+  for (double k : scaled_k) cases.push_back({k, inplane_scale});
+  nlohmann::json header = {{"network", start.source},
+                           {"vertices", sphere.topology.num_vertices()},
+                           {"coarse_grained", start.network.coarse_grain},
+                           {"parameters", studies::to_json(params)},
+                           {"steps", ds.steps},
+                           {"stopping", stop_rule.to_json()},
+                           {"final_volume_fraction", ds.final_volume_fraction}};
+  header.update(start.spec.units_json());
+  if (!scene.empty()) header["scene"] = scene.path();
+
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  nlohmann::json j;
+  bool stopped = false;
+  {
+    py::gil_scoped_release release;
+    const InterruptScope interrupts;
+    try {
+      j = studies::run_deflation(sphere, params, cases, ds, dir.path(), header);
+    } catch (const studies::RelaxStopped&) {
+      stopped = true;
+    }
+  }
+  if (stopped) raise_keyboard_interrupt("erythro.deflation: interrupted");
+  py::dict out = to_python(j);
+  // Each branch's end state, from the mesh run_deflation wrote (binary PLY: exact).
+  for (py::handle c : out["cases"].cast<py::list>()) {
+    const std::string name = c["name"].cast<std::string>();
+    for (py::handle b : c["branches"].cast<py::list>()) {
+      const std::string stem = dir.path() + "/" + name + "_" + b["branch"].cast<std::string>();
+      b["vertices"] = from_points(mesh::read_surface(stem + ".ply").x);
+    }
+  }
+  out["sphere"] = py::cast(sphere);
+  out["triangles"] = from_triangles(sphere.topology.triangles());
+  return out;
+}
+
+py::list read_experiment(const std::string& path) {
+  py::list rows;
+  for (const auto& p : studies::read_tweezers_csv(path)) {
+    py::dict d;
+    d["force_pN"] = p.force_pN, d["axial_um"] = p.axial_um, d["axial_err_um"] = p.axial_err_um;
+    d["transverse_um"] = p.transverse_um, d["transverse_err_um"] = p.transverse_err_um;
+    rows.append(d);
+  }
+  return rows;
+}
+
+}  // namespace
+
+void bind_studies(py::module_& m) {
+  m.def("_relax", &relax_study, py::arg("mesh"), py::arg("options"), py::arg("parameters"));
+  m.def("_tweezers_ramp", &tweezers_study, py::arg("options"), py::arg("parameters"));
+  m.def("_deflation", &deflation_study, py::arg("options"), py::arg("parameters"));
+  m.def("_read_experiment", &read_experiment, py::arg("path"));
+  m.def(
+      "tweezers_diameters",
+      [](const py::handle& x, const py::handle& start, double fraction) {
+        const mesh::Points s = to_points(start, "start");
+        const mesh::Points p = to_points(x, "x", static_cast<int>(s.cols()));
+        const studies::Diameters d =
+            studies::tweezers_diameters(p, core::tweezers_loads(s, 1.0, fraction));
+        return py::make_tuple(d.axial_um, d.transverse_um);
+      },
+      py::arg("x"), py::arg("start"), py::arg("fraction") = 0.05,
+      "(axial_um, transverse_um) of positions x (N, 3), nm: the axial diameter over the loaded "
+      "vertices (the `fraction` of vertices at largest and smallest x of `start`) and twice the "
+      "largest distance from the x axis through the centre of mass (paper, Figs. 6-8).");
+}
+
+}  // namespace erythro::python

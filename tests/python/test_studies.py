@@ -1,0 +1,80 @@
+"""erythro.tweezers_ramp and erythro.deflation on small networks: the studies' numbers behave
+as the physics says, scenes are read like the program's, and bad keys are refused."""
+import pathlib
+
+import numpy as np
+import pytest
+
+import erythro
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SMALL = dict(level=3, vertices=500, seed=1)
+
+
+@pytest.fixture(scope="module")
+def ramp():
+    return erythro.tweezers_ramp(force_max_pN=100, steps=2, snapshots_pN=[100],
+                                 experiment=erythro.MILLS2004, **SMALL)
+
+
+def test_ramp_stretches_along_the_force(ramp):
+    c = ramp["curve"]
+    assert list(c["force_pN"]) == [0, 50, 100]
+    assert np.all(np.diff(c["axial_um"]) > 0) and np.all(np.diff(c["transverse_um"]) < 0)
+    # Every diameter carries its error estimate, within the default accuracy of 1e-4.
+    assert np.all(c["axial_err_um"] <= 1e-4 * c["axial_um"])
+    assert ramp["converged"] and len(ramp["steps"]) == 3
+    assert all(s["minimum"] == "verified" for s in ramp["steps"])
+    # A generated network is stress-free where it starts, and coarse-grained to its links.
+    assert ramp["parameters"]["reference"] == "per_link" and ramp["coarse_grained"]
+    assert ramp["snapshots"][100.0].shape == (500, 3)
+    assert ramp["experiment"]["compared_points"] > 0, "Mills 2004 points inside 0-100 pN"
+
+
+def test_ramp_diameters_are_those_of_its_shapes(ramp):
+    start = ramp["start"].vertices
+    a, t = erythro.tweezers_diameters(ramp["snapshots"][100.0], start)
+    assert a == pytest.approx(ramp["curve"]["axial_um"][-1], rel=1e-12)
+    assert t == pytest.approx(ramp["curve"]["transverse_um"][-1], rel=1e-12)
+
+
+def test_ramp_from_a_scene_with_keyword_overrides(tmp_path):
+    r = erythro.tweezers_ramp(scene=ROOT / "studies" / "scenes" / "fig8.toml", force_max_pN=50, steps=1, snapshots_pN=[], k_bend=300, **SMALL)
+    assert r["scene"].endswith("fig8.toml")
+    assert r["parameters"]["k_bend_kBT"] == 300
+    assert list(r["curve"]["force_pN"]) == [0, 50]
+    assert "experiment" in r  # the scene's experiment file, relative to the scene
+
+
+def test_scene_errors_name_file_and_key(tmp_path):
+    scene = tmp_path / "bad.toml"
+    scene.write_text('study = "stretch"\n[stretch]\nforce_max = 100\n')
+    with pytest.raises(erythro.Error, match=r"bad.toml:3.*force_max"):
+        erythro.tweezers_ramp(scene=str(scene), **SMALL)
+    scene.write_text('study = "deflate"\n')
+    with pytest.raises(erythro.Error, match="deflate"):
+        erythro.tweezers_ramp(scene=str(scene), **SMALL)
+    with pytest.raises(erythro.Error, match="force_max_pN"):
+        erythro.tweezers_ramp(force_max_pN=-1, **SMALL)
+    with pytest.raises(erythro.Error, match="hardening_beta"):
+        erythro.tweezers_ramp(hardening_beta=-1, **SMALL)
+
+
+def test_ramp_writes_its_outputs_when_asked(tmp_path):
+    erythro.tweezers_ramp(force_max_pN=50, steps=1, out=tmp_path, **SMALL)
+    assert (tmp_path / "tweezers.csv").exists() and (tmp_path / "tweezers.checkpoint").exists()
+
+
+def test_deflation_keeps_area_and_reaches_its_volume():
+    d = erythro.deflation(k_bend_kBT=[200], inplane_scaled_k_bend_kBT=[], steps=4,
+                          stability=False, final_volume_fraction=0.8, **SMALL)
+    (case,) = d["cases"]
+    assert case["k_bend_kBT"] == 200 and case["shape"] in ("discocyte", "stomatocyte", "other")
+    sphere = d["sphere"]
+    assert sphere.area_nm2 == pytest.approx(134.1e6, rel=1e-12)
+    assert {b["branch"] for b in case["branches"]} >= {"deflation", "biconcave_start"}
+    for b in case["branches"]:
+        m = sphere.with_vertices(b["vertices"])
+        assert m.volume_nm3 == pytest.approx(0.8 * sphere.volume_nm3, rel=0.01)
+        assert m.area_nm2 == pytest.approx(sphere.area_nm2, rel=0.01)
+    assert d["parameters"]["k_bend_kBT"] > 0 and d["coarse_grained"]
