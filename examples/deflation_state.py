@@ -5,8 +5,8 @@
     PYTHONPATH=build/python /usr/bin/python3 examples/deflation_state.py [--level 4
         --vertices 1800] [--k-bend 69] [--out out/py_deflation]
 
-The default network (level 4, 1,800 vertices) runs in about a minute on 2 cores; the paper's
-study uses level 5 or 6 (studies/scenes/fig5.toml). Writes OUT/deflation_state.png.
+The default network (level 4, 1,800 vertices) runs in about 30 s on 2 cores; the paper's
+study uses level 5 (7,168 vertices, a few minutes) or 6 (studies/scenes/fig5.toml). Writes OUT/deflation_state.png.
 """
 import argparse
 import os

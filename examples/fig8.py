@@ -6,8 +6,7 @@ force, plotted against Mills et al. (2004).
         [--out out/py_fig8]
 
 The default network (level 4, 1,800 vertices, coarse-grained to its link length) runs in
-about a minute on 2 cores; --level 6 --vertices 28673 is the paper's network (a few
-minutes). Writes OUT/fig8.png and OUT/fig8.csv.
+about 10 s on 2 cores; --level 6 --vertices 28673 is the paper's network (about 3 minutes). Writes OUT/fig8.png and OUT/fig8.csv.
 """
 import argparse
 import csv

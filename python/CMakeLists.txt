@@ -39,6 +39,7 @@ add_custom_target(erythro_python_package ALL DEPENDS ${_erythro_package}/__init_
 add_dependencies(_erythro erythro_python_package)
 
 if(ERYTHRO_BUILD_TESTS)
+  enable_testing()  # this folder comes before the top level's tests/
   add_test(NAME Python.pytest
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${PROJECT_SOURCE_DIR}/tests/python)
