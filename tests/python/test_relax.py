@@ -71,3 +71,24 @@ def test_ctrl_c_raises_keyboard_interrupt_and_restores_python_handler():
     assert signal.getsignal(signal.SIGINT) is before
     # The interrupt is forgotten: the next call runs.
     assert erythro.relax(erythro.make_network(level=2, vertices=162), **PER_LINK)["converged"]
+
+
+def test_relax_releases_the_gil(biconcave):
+    # Another Python thread runs while the solver does.
+    net = erythro.make_network(level=4, vertices=1800, shape="biconcave")
+    ticks, done = [0], threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks[0] += 1
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    t0 = time.monotonic()
+    erythro.relax(net, tweezers_force=80, coarse_grain=True, **PER_LINK)
+    elapsed = time.monotonic() - t0
+    done.set()
+    t.join()
+    # About one tick per ms of the relaxation; holding the GIL would allow a handful.
+    assert ticks[0] > 0.2 * elapsed * 1000

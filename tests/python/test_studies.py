@@ -78,3 +78,18 @@ def test_deflation_keeps_area_and_reaches_its_volume():
         assert m.volume_nm3 == pytest.approx(0.8 * sphere.volume_nm3, rel=0.01)
         assert m.area_nm2 == pytest.approx(sphere.area_nm2, rel=0.01)
     assert d["parameters"]["k_bend_kBT"] > 0 and d["coarse_grained"]
+
+
+def test_ctrl_c_stops_a_ramp_and_its_checkpoint_resumes(tmp_path):
+    import os
+    import signal
+    import threading
+
+    timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt, match="tweezers_ramp: interrupted"):
+        erythro.tweezers_ramp(force_max_pN=200, steps=40, out=tmp_path, **SMALL)
+    timer.join()
+    # The steps done are in the checkpoint; resuming finishes the same ramp.
+    r = erythro.tweezers_ramp(force_max_pN=200, steps=40, out=tmp_path, resume=True, **SMALL)
+    assert r["resumed_steps"] > 0 and len(r["curve"]["force_pN"]) == 41
