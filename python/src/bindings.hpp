@@ -2,8 +2,6 @@
 // The parts of the module, each registered by its own file.
 #include <pybind11/pybind11.h>
 
-#include <csignal>
-
 namespace erythro::python {
 
 void bind_energy(pybind11::module_& m);   // energy.cpp
@@ -14,6 +12,7 @@ void bind_studies(pybind11::module_& m);  // studies.cpp
 // holds the thread), so that the studies' polling of studies::interrupted() stops the run
 // between Newton iterations; the destructor puts Python's handlers back and forgets the
 // interrupt. stopped() says whether one arrived; the caller then raises KeyboardInterrupt.
+// Scopes of calls in several threads nest (one interrupt stops them all).
 class InterruptScope {
  public:
   InterruptScope();
@@ -21,10 +20,6 @@ class InterruptScope {
   InterruptScope(const InterruptScope&) = delete;
   InterruptScope& operator=(const InterruptScope&) = delete;
   bool stopped() const;
-
- private:
-  struct sigaction old_int_ {
-  }, old_term_{};
 };
 
 // Raises KeyboardInterrupt in Python (call with the GIL held).

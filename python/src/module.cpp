@@ -2,6 +2,9 @@
 // studies in energy.cpp and studies.cpp. python/erythro/__init__.py wraps it (docs/python.md).
 #include <pybind11/stl.h>
 
+#include <csignal>
+#include <mutex>
+
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "inputs.hpp"
@@ -13,16 +16,29 @@
 
 namespace erythro::python {
 
+namespace {
+// Calls from several Python threads at once share the handlers: the first installs them, the
+// last puts Python's back.
+std::mutex g_interrupt_mutex;
+int g_interrupt_depth = 0;
+struct sigaction g_python_int {
+}, g_python_term{};
+}  // namespace
+
 InterruptScope::InterruptScope() {
-  sigaction(SIGINT, nullptr, &old_int_);
-  sigaction(SIGTERM, nullptr, &old_term_);
+  const std::lock_guard lock(g_interrupt_mutex);
+  if (g_interrupt_depth++ > 0) return;
+  sigaction(SIGINT, nullptr, &g_python_int);
+  sigaction(SIGTERM, nullptr, &g_python_term);
   studies::clear_interrupts();
   studies::catch_interrupts();
 }
 
 InterruptScope::~InterruptScope() {
-  sigaction(SIGINT, &old_int_, nullptr);
-  sigaction(SIGTERM, &old_term_, nullptr);
+  const std::lock_guard lock(g_interrupt_mutex);
+  if (--g_interrupt_depth > 0) return;
+  sigaction(SIGINT, &g_python_int, nullptr);
+  sigaction(SIGTERM, &g_python_term, nullptr);
   studies::clear_interrupts();
 }
 
