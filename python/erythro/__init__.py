@@ -18,6 +18,7 @@ from ._erythro import (  # noqa: F401  (re-exported)
     Parameters,
     make_network,
     paper_network,
+    parameter_keys,
     sphere_network,
     tweezers_diameters,
 )
@@ -27,7 +28,7 @@ Error.__module__ = "erythro"  # as users name it
 
 __all__ = [
     "Error", "Mesh", "Parameters", "Energy", "energy", "relax", "tweezers_ramp", "deflation",
-    "read_mesh", "write_mesh", "paper_network", "sphere_network", "make_network",
+    "read_mesh", "write_mesh", "parameter_keys", "paper_network", "sphere_network", "make_network",
     "tweezers_diameters", "read_experiment", "MILLS2004",
 ]
 

@@ -66,6 +66,24 @@ core::Parameters resolve_parameters(const studies::Scene& scene, const Parameter
   return flags.resolve(scene);
 }
 
+py::list parameter_keys() {
+  CLI::App app("parameters");
+  studies::ParameterFlags flags;
+  flags.add_to(app, studies::ParameterFlags::Scope::network);
+  py::list keys;
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->get_group() != "Model parameters") continue;
+    std::string key = o->get_name().substr(2);  // --k-bend -> k_bend
+    for (char& c : key)
+      if (c == '-') c = '_';
+    py::dict d;
+    d["key"] = key;
+    d["help"] = o->get_description();
+    keys.append(d);
+  }
+  return keys;
+}
+
 ParameterOverrides merge_overrides(const py::handle& parameters, const py::dict& keywords) {
   ParameterOverrides o;
   if (!parameters.is_none()) o = parameters.cast<const PyParameters&>().overrides;

@@ -31,6 +31,9 @@ core::Parameters resolve_parameters(const studies::Scene& scene, const Parameter
                                     const std::string& default_preset = "tweezers",
                                     bool network = true);
 
+// The keys resolve_parameters takes, each as a dict (key, meaning with its unit, ...).
+py::list parameter_keys();
+
 // erythro.Parameters: the overrides it was made from (what later keywords add to) and their
 // resolution.
 struct PyParameters {

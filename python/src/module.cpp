@@ -142,6 +142,9 @@ naming the offending face, edge or vertex.)")
 }
 
 void bind_parameters(py::module_& m) {
+  m.def("parameter_keys", &parameter_keys,
+        "The keywords of Eq. 1's parameters (the scene's [parameters] keys): a list of dicts "
+        "with the key and its meaning and unit.");
   py::class_<PyParameters>(m, "Parameters",
                            R"(The parameters of Eq. 1. Keywords are the keys of a scene file's
 [parameters] table (erythro.parameter_keys() lists them with units): e.g.

@@ -179,3 +179,11 @@ def test_networks():
     assert s.num_vertices == 500 and s.num_links == 3 * 500 - 6
     assert erythro.make_network(level=3, vertices=500, shape="sphere").area_nm2 == pytest.approx(
         4 * np.pi * 3270.0**2, rel=0.05)
+
+
+def test_parameter_keys_are_the_keywords():
+    keys = {k["key"]: k for k in erythro.parameter_keys()}
+    for key in ("preset", "k_bend", "theta0", "link_law", "reference", "scale_inplane"):
+        assert key in keys and keys[key]["help"]
+    # Every numeric key is accepted as a keyword (a value in range for each).
+    assert erythro.Parameters(k_bend=100, theta0=2, L0=80).to_dict()["L0_nm"] == 80
