@@ -72,8 +72,9 @@ add_subdirectory(core)
 add_subdirectory(minimizers)
 add_subdirectory(studies)
 # The Python module (python/, docs/python.md); needs pybind11 (scripts/setup.sh installs it).
+# Not in sanitizer builds: an instrumented extension does not load into an uninstrumented python.
 option(ERYTHRO_BUILD_PYTHON "Build the Python module (pybind11)" ON)
-if(ERYTHRO_BUILD_PYTHON)
+if(ERYTHRO_BUILD_PYTHON AND NOT ERYTHRO_SANITIZE)
   add_subdirectory(python)
 endif()
 
