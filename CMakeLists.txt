@@ -9,6 +9,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries also go into shared objects (the Python module, consumers' plugins).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(ERYTHRO_NATIVE "Use AVX2 and FMA (-march=x86-64-v3, any x86 CPU since 2013)" ON)
 option(ERYTHRO_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -58,7 +60,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(CGAL REQUIRED)
-find_package(CLI11 REQUIRED)
+find_package(CLI11 REQUIRED)  # the program's flags (app/ only)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)  # scene files
 # SuiteSparse 5.x on Debian 12 ships no CMake package: find CHOLMOD directly.
@@ -66,11 +68,27 @@ find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
 # Layers, one target per folder; dependencies point one way:
-# studies -> minimizers -> core -> mesh.
+# app (the program) -> studies -> minimizers -> core -> mesh.
+# Each library is also erythro::<folder>, in the build tree and in the installed package.
+function(erythro_library name)
+  add_library(erythro::${name} ALIAS erythro_${name})
+  set_target_properties(erythro_${name} PROPERTIES EXPORT_NAME ${name})
+  # Headers include each other as "core/energy.hpp": installed under include/erythro/, so that
+  # consumers write either that or <erythro/core/energy.hpp>.
+  target_include_directories(erythro_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/erythro>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  install(DIRECTORY ${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/erythro/${name}
+    FILES_MATCHING PATTERN "*.hpp" PATTERN "data" EXCLUDE PATTERN "scenes" EXCLUDE)
+endfunction()
+include(GNUInstallDirs)
 add_subdirectory(mesh)
 add_subdirectory(core)
 add_subdirectory(minimizers)
 add_subdirectory(studies)
+add_subdirectory(app)
+include(cmake/install.cmake)
 
 if(ERYTHRO_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -6,5 +6,5 @@ add_library(erythro_core
   energy.cpp
   hessian.cpp
   moduli.cpp)
-target_include_directories(erythro_core PUBLIC ${PROJECT_SOURCE_DIR})
+erythro_library(core)
 target_link_libraries(erythro_core PUBLIC erythro_mesh Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)

@@ -74,7 +74,7 @@ void Parameters::validate() const {
             "the FENE spring constant must be positive (pN/nm)");
   require(finite(hardening_onset_ratio) && hardening_onset_ratio > 0 &&
               hardening_onset_ratio < lmax_ratio,
-          "hardening_onset_ratio", hardening_onset_ratio,
+          "hardening_onset", hardening_onset_ratio,
           "L_h/L0 must lie in (0, lmax_ratio): the hardening must start below Lmax");
   require(finite(hardening_beta) && hardening_beta >= 0, "hardening_beta", hardening_beta,
           "the hardening amplitude must be >= 0 (in units of kBT/p)");

@@ -13,5 +13,5 @@ add_library(erythro_mesh
   delaunay.cpp
   flips.cpp
   closest_point.cpp)
-target_include_directories(erythro_mesh PUBLIC ${PROJECT_SOURCE_DIR})
+erythro_library(mesh)
 target_link_libraries(erythro_mesh PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL OpenMP::OpenMP_CXX)

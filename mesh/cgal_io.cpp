@@ -52,7 +52,6 @@ std::string line_text(std::string_view text, size_t pos) {
   const size_t end = std::min(text.find('\n', begin), text.size());
   std::string line(text.substr(begin, end - begin));
   while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-  if (line.size() > 60) line = line.substr(0, 57) + "...";
   return line;
 }
 

@@ -28,10 +28,26 @@ template <class T>
 std::string str(T v) {
   return std::to_string(v);
 }
-// 'text' for messages (appending, not "'" + s: GCC 12 warns falsely on that with -O2).
+// 'text' for messages: bytes outside printable ASCII as \xNN, and at most about 60 characters
+// of a long text (then ...), so that a binary file's bytes never reach the terminal raw.
+// (Appending, not
+// "'" + s: GCC 12 warns falsely on that with -O2.)
 inline std::string quote(std::string_view s) {
+  constexpr size_t kMax = 60;
+  static const char* hex = "0123456789abcdef";
   std::string q(1, '\'');
-  q.append(s);
+  size_t i = 0;
+  for (; i < s.size() && q.size() <= kMax; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      q += static_cast<char>(c);
+    } else {
+      q += "\\x";
+      q += hex[c >> 4];
+      q += hex[c & 15];
+    }
+  }
+  if (i < s.size()) q += "...";
   q += '\'';
   return q;
 }

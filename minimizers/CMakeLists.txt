@@ -9,7 +9,7 @@ add_library(erythro_minimizers
   certify.cpp
   cgmd.cpp
   fire.cpp)
-target_include_directories(erythro_minimizers PUBLIC ${PROJECT_SOURCE_DIR})
+erythro_library(minimizers)
 target_include_directories(erythro_minimizers SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(erythro_minimizers PUBLIC erythro_core
   PRIVATE ${CHOLMOD_LIBRARY} NLopt::nlopt OpenMP::OpenMP_CXX)

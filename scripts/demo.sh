@@ -4,7 +4,7 @@
 # Extra arguments go to `erythro stretch` (e.g. --vertices 7000 --level 5 for a quick look).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh
+bash scripts/build.sh erythro  # the program only: the test command builds the rest
 out=out/tweezers
 ./build/erythro stretch --scene studies/scenes/fig8.toml --out "$out" "$@"
 echo

@@ -84,7 +84,9 @@ def tweezers(d):
     ax.set_ylabel("diameter (µm)")
     ax.set_xlim(left=0)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="center right")
+    # Upper left: both diameters start at the cell's diameter and part with force, so the region
+    # above them at small force is empty (the axial curve rises only at large force).
+    ax.legend(fontsize=8, loc="upper left")
     save(fig, os.path.join(d, "tweezers.png"))
     if os.path.exists(os.path.join(d, "sections.csv")):
         sections(d)

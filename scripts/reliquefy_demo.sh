@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/reliquefy}
 shift || true
-bash scripts/build.sh
+bash scripts/build.sh erythro
 ./build/erythro deflate --level 4 --vertices 1793 --k-bend-values 200 --steps 10 \
   --no-stability --no-plot --quiet --out "$out/deflate" "$@"
 shape="$out/deflate/kbend200_inplane1_deflation.ply"

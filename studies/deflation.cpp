@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 #include <sstream>
 
@@ -15,6 +16,7 @@
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "minimizers/stability.hpp"
+#include "studies/parameter_settings.hpp"
 #include "studies/report.hpp"
 #include "studies/tweezers.hpp"
 
@@ -387,6 +389,170 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
   const std::string text = out.dump(2);
   write_atomically(dir + "/deflation.json", [&](std::ostream& os) { os << text << '\n'; });
   return out;
+}
+
+const std::vector<Setting<DeflateSettings>>& deflate_settings() {
+  using S = DeflateSettings;
+  ERYTHRO_SETTINGS_TABLE(
+      static const std::vector<Setting<S>> table = {
+          {.key = "k_bend_kBT",
+           .flag = "--k-bend-values",
+           .member = &S::k_bend_kBT,
+           .unit = "kBT",
+           .help = "bending constants to sweep at full in-plane energy",
+           .lo = 0,
+           .lo_open = true},
+          {.key = "inplane_scaled_k_bend_kBT",
+           .flag = "--inplane-scaled-k-bend-values",
+           .member = &S::inplane_scaled_k_bend_kBT,
+           .unit = "kBT",
+           .help = "bending constants to sweep at inplane_scale",
+           .lo = 0,
+           .lo_open = true},
+          {.key = "inplane_scale",
+           .flag = "--inplane-scale",
+           .member = &S::inplane_scale,
+           .unit = "",
+           .help = "scale of both in-plane terms in the scaled cases (the paper's 1%)",
+           .lo = 0},
+          {.key = "area_um2",
+           .flag = "--area-um2",
+           .member = &S::area_um2,
+           .unit = "um^2",
+           .help = "area the sphere network is scaled to (the paper's: pi D0^2)",
+           .lo = 0,
+           .lo_open = true},
+          {.key = "final_volume_fraction",
+           .flag = "--final-volume-fraction",
+           .member = &S::final_volume_fraction,
+           .unit = "",
+           .help = "volume at the end over the sphere's (Eq. 16)",
+           .lo = 0,
+           .lo_open = true,
+           .hi = 1},
+          {.key = "steps",
+           .flag = "--steps",
+           .member = &S::steps,
+           .unit = "",
+           .help = "deflation steps (Eq. 16)",
+           .lo = 1,
+           .hi = 10000},
+          {.key = "start_perturbation_nm",
+           .flag = "--start-perturbation",
+           .member = &S::start_perturbation_nm,
+           .unit = "nm",
+           .help = "seeded random displacement of the sphere (breaks its symmetry)",
+           .lo = 0},
+          {.key = "mode_perturbation_nm",
+           .flag = "--mode-perturbation",
+           .member = &S::mode_perturbation_nm,
+           .unit = "nm",
+           .help = "largest displacement along an unstable mode",
+           .lo = 0},
+          {.key = "eigenvalues",
+           .flag = "--eigenvalues",
+           .member = &S::eigenvalues,
+           .unit = "",
+           .help = "lowest non-rigid Hessian eigenvalues of each end state",
+           .lo = 1,
+           .hi = 100},
+          {.key = "stability",
+           .flag = "--no-stability",
+           .member = &S::stability,
+           .unit = "",
+           .help = "compute the eigenvalues and Eq. 17 (the flag: skip them)"},
+          {.key = "critical_bisections",
+           .flag = "--critical-bisections",
+           .member = &S::critical_bisections,
+           .unit = "",
+           .help = "Eq. 17: bisections in log k_bend for the sign change",
+           .lo = 0,
+           .hi = 100},
+          {.key = "solver",
+           .flag = "--solver",
+           .member = &S::solver,
+           .unit = "",
+           .help = "the minimizer of each step",
+           .choices = solver_names()},
+          {.key = "final_residual_pN",
+           .flag = "--final-residual",
+           .member = &S::final_residual_pN,
+           .unit = "pN",
+           .help = "RMS residual end states are relaxed to before they are measured",
+           .lo = 0,
+           .lo_open = true},
+          {.key = "plot",
+           .flag = "--no-plot",
+           .member = &S::plot,
+           .unit = "",
+           .help = "draw the PNG figure (the flag: no figure)",
+           .fingerprint = false},
+      };)
+  return table;
+}
+
+std::vector<DeflationCase> DeflateStudy::cases() const {
+  std::vector<DeflationCase> cases;
+  for (double k : settings.k_bend_kBT) cases.push_back({k, 1.0});
+  for (double k : settings.inplane_scaled_k_bend_kBT) cases.push_back({k, settings.inplane_scale});
+  return cases;
+}
+
+nlohmann::json DeflateStudy::to_json() const {
+  nlohmann::json jc = nlohmann::json::array();
+  for (const DeflationCase& c : cases())
+    jc.push_back({{"k_bend_kBT", c.k_bend_kBT}, {"inplane_scale", c.inplane_scale}});
+  nlohmann::json j = {{"study", "deflate"},
+                      {"network", network.describe()},
+                      {"parameters", studies::to_json(parameters)},
+                      {"cases", jc},
+                      {"stopping", stopping.to_json()}};
+  j.update(settings_json(deflate_settings(), settings));
+  return network.with_units(j);
+}
+
+nlohmann::json run_deflate(const DeflateStudy& study, const std::string& dir, bool quiet) {
+  const DeflateSettings& s = study.settings;
+  check_settings(deflate_settings(), s, "deflate.");
+  if (study.network.shape != "sphere")
+    throw Error("network.shape: deflation starts from the sphere, not the " + study.network.shape);
+  DeflationSettings ds;
+  ds.final_volume_fraction = s.final_volume_fraction;
+  ds.steps = s.steps;
+  ds.start_perturbation_nm = s.start_perturbation_nm;
+  ds.mode_perturbation_nm = s.mode_perturbation_nm;
+  ds.eigenvalues = s.eigenvalues;
+  ds.stability = s.stability;
+  ds.critical_bisections = s.critical_bisections;
+  ds.final_residual_pN = s.final_residual_pN;
+  ds.seed = study.network.seed;
+  ds.relax.solver = solver_from_string(s.solver);
+  study.stopping.apply_to(ds.relax);
+  ds.progress = !quiet;
+
+  say(!quiet, "deflate: %s\n", study.network.describe().c_str());
+  core::Parameters params = study.parameters;
+  StartNetwork start = make_network(study.network, params.L0_nm);
+  {
+    // The file as read (before the scaling below), with the reference deflation uses.
+    core::Parameters p = params;
+    p.reference = core::Reference::per_link;
+    check_input_scale(study.network, start, p);
+  }
+  mesh::Surface sphere = std::move(start.surface);
+  sphere.x *= std::sqrt(s.area_um2 * 1e6 / mesh::total_area(sphere.topology, sphere.x));
+  if (start.coarse_grain) params = params.coarse_grained(mean_link_length(sphere));
+  std::filesystem::create_directories(dir);
+  nlohmann::json header = {{"network", study.network.describe()},
+                           {"vertices", sphere.topology.num_vertices()},
+                           {"coarse_grained", start.coarse_grain},
+                           {"parameters", studies::to_json(params)},
+                           {"steps", ds.steps},
+                           {"stopping", study.stopping.to_json()},
+                           {"final_volume_fraction", ds.final_volume_fraction}};
+  header.update(study.network.units_json());
+  if (!study.scene.empty()) header["scene"] = study.scene;
+  return run_deflation(sphere, params, study.cases(), ds, dir, header);
 }
 
 }  // namespace erythro::studies

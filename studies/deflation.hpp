@@ -11,7 +11,9 @@
 
 #include "core/parameters.hpp"
 #include "mesh/surface.hpp"
+#include "studies/network.hpp"
 #include "studies/relax.hpp"
+#include "studies/settings.hpp"
 
 namespace erythro::studies {
 
@@ -53,5 +55,43 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
                              const std::vector<DeflationCase>& cases,
                              const DeflationSettings& settings, const std::string& dir,
                              const nlohmann::json& header);
+
+// The [deflate] table of a scene (docs/cli.md, `erythro deflate`): the cases, the paper's
+// sphere, and DeflationSettings' numbers.
+struct DeflateSettings {
+  std::vector<double> k_bend_kBT = {69, 200, 1000, 4000};  // cases at full in-plane energy
+  std::vector<double> inplane_scaled_k_bend_kBT = {69};    // cases at inplane_scale
+  double inplane_scale = 0.01;  // the paper's bending-only check keeps 1% of F_in-plane
+  double area_um2 = 134.1;      // the paper's sphere (pi D0^2); the network is scaled to it
+  double final_volume_fraction = 0.65;
+  int steps = 10;
+  double start_perturbation_nm = 1.0;
+  double mode_perturbation_nm = 50.0;
+  int eigenvalues = 4;
+  bool stability = true;
+  int critical_bisections = 4;
+  std::string solver = "newton";
+  double final_residual_pN = 1e-7;
+  bool plot = true;  // the figure (drawn by the program)
+};
+const std::vector<Setting<DeflateSettings>>& deflate_settings();
+
+// Everything a deflation run is: the sphere network, the parameters (the deflation set), the
+// [deflate] settings and how each relaxation stops.
+struct DeflateStudy {
+  NetworkSpec network;  // must be a sphere
+  core::Parameters parameters = core::Parameters::deflation();
+  DeflateSettings settings;
+  Stopping stopping;
+  std::string scene;  // the scene file, if any (recorded in deflation.json)
+
+  std::vector<DeflationCase> cases() const;
+  nlohmann::json to_json() const;  // the resolved settings, for --dry-run
+};
+
+// Builds the network, scales it to the sphere's area, coarse-grains where the rule says, and
+// runs run_deflation into `dir`; returns deflation.json's content. Throws erythro::Error for
+// bad settings or inputs (before any computation).
+nlohmann::json run_deflate(const DeflateStudy& study, const std::string& dir, bool quiet = false);
 
 }  // namespace erythro::studies

@@ -56,6 +56,22 @@ nlohmann::json Stopping::to_json() const {
           {"verify", verify}};
 }
 
+namespace {
+// Pure bending (both in-plane terms off) leaves nothing that holds the vertices apart along the
+// surface: they slide, triangles degenerate, and the solver stops at the domain's boundary. Say
+// so where it stops unconverged, and what to do: the paper keeps 1% of F_in-plane for its
+// bending-only check (discussion of Fig. 5).
+void explain_without_inplane_terms(const core::Energy& energy, minimizers::Report& r) {
+  if (minimizers::converged(r) || energy.active(core::Term::wlc) ||
+      energy.active(core::Term::plaquette))
+    return;
+  r.message +=
+      ". With both in-plane terms off (scale_wlc = scale_plaquette = 0) nothing holds the "
+      "junctions apart along the surface: they slide and plaquettes degenerate. Keep a small "
+      "in-plane scale, as the paper's 1% (--scale-inplane 0.01)";
+}
+}  // namespace
+
 minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const RelaxSettings& s,
                          minimizers::Newton* newton) {
   const minimizers::EnergyProblem problem(energy);
@@ -134,8 +150,9 @@ minimizers::Report relax(const core::Energy& energy, mesh::Points& x, const Rela
   minimizers::CertifyOptions co = s.certify;
   if (s.log && !co.log)
     co.log = [&s, name](const std::string& what) { *s.log << name << ": " << what << "\n"; };
-  const minimizers::Report r = minimizers::minimize_certified(problem, v, m, tol, co);
+  minimizers::Report r = minimizers::minimize_certified(problem, v, m, tol, co);
   x = minimizers::points(v);
+  explain_without_inplane_terms(energy, r);
   return r;
 }
 

@@ -5,7 +5,7 @@
 
 #include "core/units.hpp"
 #include "mesh/error.hpp"
-#include "studies/cli_params.hpp"
+#include "studies/parameter_settings.hpp"
 
 namespace erythro::studies {
 

@@ -20,3 +20,12 @@ erythro_tests(mesh erythro_mesh OpenMP::OpenMP_CXX)
 erythro_tests(core erythro_core)
 erythro_tests(minimizers erythro_minimizers)
 erythro_tests(studies erythro_studies)
+
+# The installed CMake package, used from outside the tree (tests/package). Not in sanitizer
+# builds: the consumer is built without the sanitizers the libraries were built with.
+if(NOT ERYTHRO_SANITIZE)
+  add_test(NAME Package.FindPackage COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+    -DSOURCE=${PROJECT_SOURCE_DIR}/tests/package -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package
+    -P ${PROJECT_SOURCE_DIR}/tests/package/run.cmake)
+  set_tests_properties(Package.FindPackage PROPERTIES LABELS package TIMEOUT 600)
+endif()

@@ -678,8 +678,8 @@ TEST(LinkLaws, ValidateRejectsBadLawParametersByName) {
   const Case cases[] = {
       {[](Parameters& p) { p.fene_k_pN_per_nm = -1; }, "parameter fene_k"},
       {[](Parameters& p) { p.fene_k_pN_per_nm = NAN; }, "parameter fene_k"},
-      {[](Parameters& p) { p.hardening_onset_ratio = 0; }, "parameter hardening_onset_ratio"},
-      {[](Parameters& p) { p.hardening_onset_ratio = 3.2; }, "parameter hardening_onset_ratio"},
+      {[](Parameters& p) { p.hardening_onset_ratio = 0; }, "parameter hardening_onset"},
+      {[](Parameters& p) { p.hardening_onset_ratio = 3.2; }, "parameter hardening_onset"},
       {[](Parameters& p) { p.hardening_beta = -0.5; }, "parameter hardening_beta"},
       {[](Parameters& p) { p.hardening_exponent = 2; }, "parameter hardening_exponent"},
       {[](Parameters& p) { p.hardening_exponent = 13; }, "parameter hardening_exponent"},

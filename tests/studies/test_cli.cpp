@@ -1070,9 +1070,9 @@ TEST_F(Cli, SceneKeysAndValuesAreNamedWithTheirLine) {
       {"md", "study = \"md\"\n[parameters]\nlmax_ratio = 0.9\n",
        "bad.toml:3: parameter lmax_ratio = 0.9 is out of range"},
       {"deflate", "study = \"deflate\"\n[deflate]\nsteps = 0\n",
-       "bad.toml:3: deflate.steps must be at least 1"},
+       "bad.toml:3: deflate.steps must be in [1, 10000], not 0"},
       {"deflate", "study = \"deflate\"\n[parameters]\nhardening_onset = 5\n",
-       "bad.toml:3: parameter hardening_onset_ratio = 5 is out of range"},
+       "bad.toml:3: parameter hardening_onset = 5 is out of range"},
   };
   for (const Case& c : cases) {
     std::ofstream(file("bad.toml")) << c.text;

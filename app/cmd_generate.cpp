@@ -3,14 +3,14 @@
 // DIR/stats.json and a render.
 #include <cstdio>
 
+#include "app/cli_params.hpp"
+#include "app/commands.hpp"
+#include "app/figures.hpp"
 #include "mesh/error.hpp"
-#include "studies/cli_params.hpp"
-#include "studies/commands.hpp"
-#include "studies/figures.hpp"
 #include "studies/generate.hpp"
 #include "studies/scene.hpp"
 
-namespace erythro::studies {
+namespace erythro::app {
 
 Action add_generate_command(CLI::App& app) {
   struct Options {
@@ -70,4 +70,4 @@ Action add_generate_command(CLI::App& app) {
   };
 }
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

@@ -1,15 +1,15 @@
 // erythro energy MESH [params]: the energy of a network by term, as one JSON object.
 #include <iostream>
 
+#include "app/cli_params.hpp"
+#include "app/commands.hpp"
 #include "core/energy.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/io.hpp"
-#include "studies/cli_params.hpp"
-#include "studies/commands.hpp"
 #include "studies/network.hpp"
 #include "studies/report.hpp"
 
-namespace erythro::studies {
+namespace erythro::app {
 
 Action add_energy_command(CLI::App& app) {
   struct Options {
@@ -52,4 +52,4 @@ Action add_energy_command(CLI::App& app) {
   };
 }
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

@@ -2,12 +2,12 @@
 #include <cstdio>
 #include <iostream>
 
+#include "app/cli_params.hpp"
+#include "app/commands.hpp"
 #include "core/moduli.hpp"
-#include "studies/cli_params.hpp"
-#include "studies/commands.hpp"
 #include "studies/report.hpp"
 
-namespace erythro::studies {
+namespace erythro::app {
 
 Action add_moduli_command(CLI::App& app) {
   struct Options {
@@ -31,4 +31,4 @@ Action add_moduli_command(CLI::App& app) {
   };
 }
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

@@ -4,18 +4,18 @@
 #include <filesystem>
 #include <iostream>
 
+#include "app/cli_params.hpp"
+#include "app/commands.hpp"
 #include "core/energy.hpp"
 #include "core/moduli.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
-#include "studies/cli_params.hpp"
-#include "studies/commands.hpp"
 #include "studies/network.hpp"
 #include "studies/relax.hpp"
 
-namespace erythro::studies {
+namespace erythro::app {
 
 namespace {
 
@@ -188,4 +188,4 @@ Action add_fig4_command(CLI::App& app) {
   };
 }
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

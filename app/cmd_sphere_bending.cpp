@@ -3,13 +3,13 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "app/cli_params.hpp"
+#include "app/commands.hpp"
 #include "core/units.hpp"
 #include "mesh/error.hpp"
-#include "studies/cli_params.hpp"
-#include "studies/commands.hpp"
 #include "studies/sphere_bending.hpp"
 
-namespace erythro::studies {
+namespace erythro::app {
 
 Action add_sphere_bending_command(CLI::App& app) {
   struct Options {
@@ -66,4 +66,4 @@ Action add_sphere_bending_command(CLI::App& app) {
   };
 }
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

@@ -1,13 +1,13 @@
 // erythro mesh: write icosphere networks, decimated networks and Eq. 14 surfaces.
 #include <iostream>
 
+#include "app/cli_params.hpp"
+#include "app/commands.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
-#include "studies/cli_params.hpp"
-#include "studies/commands.hpp"
 #include "studies/report.hpp"
 
-namespace erythro::studies {
+namespace erythro::app {
 
 Action add_mesh_command(CLI::App& app) {
   struct Options {
@@ -61,4 +61,4 @@ Action add_mesh_command(CLI::App& app) {
   };
 }
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

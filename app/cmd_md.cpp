@@ -7,18 +7,18 @@
 #include <filesystem>
 #include <iostream>
 
+#include "app/cli_params.hpp"
+#include "app/commands.hpp"
+#include "app/figures.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
-#include "studies/cli_params.hpp"
-#include "studies/commands.hpp"
-#include "studies/figures.hpp"
 #include "studies/md.hpp"
 #include "studies/md_check.hpp"
 #include "studies/network.hpp"
 #include "studies/relax.hpp"
 #include "studies/scene.hpp"
 
-namespace erythro::studies {
+namespace erythro::app {
 
 Action add_md_command(CLI::App& app) {
   struct Options {
@@ -381,4 +381,4 @@ Action add_md_check_command(CLI::App& app) {
   };
 }
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

@@ -3,7 +3,10 @@
 // JSON files the study wrote; erythro itself writes only data.
 #include <string>
 
-namespace erythro::studies {
+namespace erythro::studies {}
+namespace erythro::app {
+
+using namespace erythro::studies;
 
 // Runs `python3 scripts/plot.py <kind> <dir>` (/usr/bin/python3 if there: Debian's, with its
 // python3-matplotlib). Figures are a convenience: if python3 or
@@ -11,4 +14,4 @@ namespace erythro::studies {
 // study's data files are complete either way.
 bool plot_figures(const std::string& kind, const std::string& dir);
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

@@ -1,15 +1,23 @@
-#include "studies/figures.hpp"
+#include "app/figures.hpp"
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
-namespace erythro::studies {
+namespace erythro::app {
 
 namespace {
-// The script beside the program's sources; ERYTHRO_PLOT_SCRIPT overrides it (an installed copy).
+// ERYTHRO_PLOT_SCRIPT if set; else the installed copy beside the program
+// (<prefix>/share/erythro/plot.py for <prefix>/bin/erythro); else the one of the source tree
+// the program was built from.
 std::string script_path() {
   if (const char* p = std::getenv("ERYTHRO_PLOT_SCRIPT")) return p;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path() / ERYTHRO_DATADIR_FROM_BIN / "plot.py";
+    if (std::filesystem::is_regular_file(installed, ec)) return installed.string();
+  }
   return ERYTHRO_SOURCE_DIR "/scripts/plot.py";
 }
 
@@ -46,4 +54,4 @@ bool plot_figures(const std::string& kind, const std::string& dir) {
   return true;
 }
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

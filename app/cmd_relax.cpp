@@ -3,16 +3,16 @@
 #include <filesystem>
 #include <iostream>
 
+#include "app/cli_params.hpp"
+#include "app/commands.hpp"
 #include "core/energy.hpp"
 #include "mesh/atomic_file.hpp"
 #include "mesh/error.hpp"
 #include "mesh/io.hpp"
-#include "studies/cli_params.hpp"
-#include "studies/commands.hpp"
 #include "studies/network.hpp"
 #include "studies/relax.hpp"
 
-namespace erythro::studies {
+namespace erythro::app {
 
 Action add_relax_command(CLI::App& app) {
   struct Options {
@@ -109,4 +109,4 @@ Action add_relax_command(CLI::App& app) {
   };
 }
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

@@ -3,7 +3,12 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
-namespace erythro::studies {
+namespace erythro::studies {}
+
+namespace erythro::app {
+
+// The program is a layer over the study library: its files name the library's calls unqualified.
+using namespace erythro::studies;
 
 // Each registers its subcommand and returns the action to run if it was chosen.
 using Action = std::function<int()>;
@@ -20,4 +25,4 @@ Action add_generate_command(CLI::App& app);
 Action add_md_command(CLI::App& app);
 Action add_md_check_command(CLI::App& app);
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

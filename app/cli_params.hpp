@@ -1,7 +1,7 @@
 #pragma once
-// Command-line flags for the parameters of Eq. 1, named after the paper's symbols, shared by
-// every subcommand. A preset (the paper's tweezers or deflation set) is applied first; each
-// flag given explicitly then overrides it.
+// The flags shared by the subcommands: the parameters of Eq. 1 (one per key of the table in
+// studies/parameter_settings.hpp), the start network, the mesh units and the stopping rule.
+// Each flag given overrides the scene's key of the same name, which overrides the default.
 #include <CLI/CLI.hpp>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -9,10 +9,13 @@
 
 #include "core/parameters.hpp"
 #include "studies/network.hpp"
+#include "studies/parameter_settings.hpp"
 #include "studies/relax.hpp"
 #include "studies/scene.hpp"
 
-namespace erythro::studies {
+namespace erythro::app {
+
+using namespace erythro::studies;
 
 class ParameterFlags {
  public:
@@ -22,28 +25,22 @@ class ParameterFlags {
   // Which flags a command takes: the moduli of the flat lattice depend only on the in-plane and
   // bending parameters; commands that evaluate a closed network take all of them.
   enum class Scope { lattice, network };
-  // Registers --preset, --L0, --lmax-ratio, --p, --q, --k-bend, --theta0, --scale-wlc,
-  // --scale-plaquette, --scale-bending, --scale-inplane, --link-law, --link-table, --fene-k and
-  // --hardening-*; with Scope::network also
-  // --k-surface, --k-volume, --area, --volume, --scale-surface, --scale-volume, --bending and
-  // --reference.
+  // Registers one flag per key of the parameter table (studies/parameter_settings.hpp):
+  // --preset, --L0, --k-bend, ...; with Scope::lattice only the keys that enter the moduli.
   void add_to(CLI::App& app, Scope scope = Scope::network);
-  // The preset with every explicitly given flag applied, and the scene's [parameters] keys
-  // (named as the flags: --k-bend is parameters.k_bend) for the flags not given; validated
-  // (throws erythro::Error).
+  // studies::resolve_parameters with the flags given as overrides of the scene's [parameters]
+  // (named as the flags: --k-bend is parameters.k_bend); throws erythro::Error.
   core::Parameters resolve(const Scene& scene = Scene()) const;
-  // The scene key of a flag: "--k-bend" -> "parameters.k_bend".
-  static std::string scene_key(const std::string& flag);
   // Whether the flag (e.g. "--reference") was given on the command line.
   bool given(const std::string& flag) const;
 
  private:
-  std::string default_preset_, preset_, bending_, reference_, link_law_, link_table_;
-  std::map<std::string, double> values_;
-  std::map<std::string, CLI::Option*> options_;
+  std::string default_preset_;
+  bool network_ = true;
+  std::map<std::string, double> numbers_;        // by key
+  std::map<std::string, std::string> names_;     // by key
+  std::map<std::string, CLI::Option*> options_;  // by key
 };
-
-nlohmann::json to_json(const core::Parameters& p);
 
 // The length unit of the network files a command reads, and the scale check
 // (studies/mesh_units.hpp): --mesh-units nm|um|m, --scale-to-area A_um2 and
@@ -67,7 +64,10 @@ class MeshUnitFlags {
 // the scene's [network].
 class NetworkFlags {
  public:
-  void add_to(CLI::App& app);
+  // The network file as MESH (positional), with --reference-mesh and --shape; or as --mesh, a
+  // sphere to deflate, without them.
+  enum class Input { positional, option };
+  void add_to(CLI::App& app, Input input = Input::positional);
   NetworkSpec resolve(const Scene& scene, NetworkSpec defaults = {}) const;
 
  private:
@@ -100,4 +100,4 @@ class StoppingFlags {
 // be positive (<what>)"); CLI11's own PositiveNumber prints the largest double.
 CLI::Validator positive(const std::string& what);
 
-}  // namespace erythro::studies
+}  // namespace erythro::app

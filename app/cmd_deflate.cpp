@@ -1,0 +1,90 @@
+// erythro deflate --scene studies/scenes/fig5.toml --out DIR: the paper's volume-deflation
+// study (Fig. 5, Eqs. 16-17) over a sweep of bending constants; writes DIR/deflation.json.
+#include <cmath>
+#include <filesystem>
+
+#include "app/cli_params.hpp"
+#include "app/commands.hpp"
+#include "app/figures.hpp"
+#include "app/settings_flags.hpp"
+#include "mesh/error.hpp"
+#include "studies/deflation.hpp"
+#include "studies/network.hpp"
+#include "studies/scene.hpp"
+
+namespace erythro::app {
+
+namespace {
+// One line per case: its shape, energy, reduced volume, diameter and centre thickness.
+bool print_cases(const nlohmann::json& out) {
+  std::printf("%-22s %-12s %-16s %-9s %-9s %-9s\n", "case", "shape", "energy (pN nm)", "v",
+              "D (um)", "centre");
+  bool all_found = true;
+  for (const auto& c : out["cases"]) {
+    if (!c.contains("energy_pN_nm")) {
+      all_found = false;
+      std::printf("%-22s %-12s (no converged stable end state)\n",
+                  c["name"].get<std::string>().c_str(), "-");
+      continue;
+    }
+    std::printf("%-22s %-12s %-16.8g %-9.4f %-9.3f %-9.3f\n", c["name"].get<std::string>().c_str(),
+                c["shape"].get<std::string>().c_str(), c["energy_pN_nm"]["total"].get<double>(),
+                c["reduced_volume"].get<double>(), c["max_diameter_um"].get<double>(),
+                c["center_thickness_um"].get<double>());
+  }
+  return all_found;
+}
+}  // namespace
+
+Action add_deflate_command(CLI::App& app) {
+  struct Options {
+    std::string out, scene;
+    bool quiet = false, dry_run = false;
+    NetworkFlags network;
+    ParameterFlags flags{"deflation"};
+    StoppingFlags stopping;
+    SettingFlags<DeflateSettings> settings{deflate_settings()};
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "deflate",
+      "Volume deflation (paper Fig. 5, Eqs. 16-17): a spherical network deflated at fixed area "
+      "to 65% of its volume, per bending constant; writes DIR/deflation.json");
+  cmd->add_option("--out", o->out, "output directory")->required();
+  cmd->add_option("--scene", o->scene, "scene file (TOML, e.g. studies/scenes/fig5.toml)");
+  o->network.add_to(*cmd, NetworkFlags::Input::option);
+  o->settings.add_to(*cmd);
+  o->stopping.add_to(*cmd);
+  cmd->add_flag("--dry-run", o->dry_run,
+                "check the scene and flags, print the resolved settings as JSON, run nothing");
+  cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
+  o->flags.add_to(*cmd);
+  return [o] {
+    const Scene scene = o->scene.empty() ? Scene() : Scene::read(o->scene);
+    scene.expect_study("deflate");
+    DeflateStudy study;
+    NetworkSpec defaults;
+    defaults.shape = "sphere";
+    study.network = o->network.resolve(scene, defaults);
+    if (study.network.shape != "sphere")
+      throw Error(scene.where("network.shape", "deflate") +
+                  ": network.shape: deflation starts from the sphere");
+    read_settings(deflate_settings(), scene, "deflate", study.settings);
+    o->settings.apply(study.settings);
+    study.stopping = o->stopping.resolve(scene, "deflate");
+    study.parameters = o->flags.resolve(scene);
+    study.scene = scene.path();
+    scene.check_known();
+    if (o->dry_run) {
+      std::printf("%s\n", study.to_json().dump(2).c_str());
+      return 0;
+    }
+    const nlohmann::json out = run_deflate(study, o->out, o->quiet);
+    const bool all_found = print_cases(out);
+    std::printf("wrote %s/deflation.json\n", o->out.c_str());
+    if (study.settings.plot) plot_figures("deflation", o->out);
+    return all_found ? 0 : 4;
+  };
+}
+
+}  // namespace erythro::app

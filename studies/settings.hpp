@@ -1,0 +1,170 @@
+#pragma once
+// A study's settings as one declarative table: each entry a member of the study's settings
+// struct with its scene key, flag, unit, range and help. The table drives the scene reader
+// (read_settings), the program's flags (app/settings_flags.hpp), the --dry-run JSON and the
+// checkpoint fingerprint (settings_json), and the key tables of docs/cli.md
+// (settings_markdown, checked by a test). A new setting is one entry.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "mesh/error.hpp"
+#include "studies/scene.hpp"
+
+namespace erythro::studies {
+
+// A table is written with designated initializers, naming only what an entry sets; the others
+// take their defaults. (GCC 12 warns of them as missing, and crashes on a default member
+// initializer for `choices`: ERYTHRO_SETTINGS_TABLE(...) silences the warning.)
+#define ERYTHRO_SETTINGS_TABLE(...)                                      \
+  _Pragma("GCC diagnostic push")                                         \
+      _Pragma("GCC diagnostic ignored \"-Wmissing-field-initializers\"") \
+          __VA_ARGS__ _Pragma("GCC diagnostic pop")
+
+template <class S>
+struct Setting {
+  using Member = std::variant<double S::*, int S::*, bool S::*, std::string S::*,
+                              std::vector<double> S::*, std::vector<std::string> S::*>;
+  const char* key;   // in the study's scene table: [stretch] force_max_pN
+  const char* flag;  // --force-max
+  Member member;
+  const char* unit;  // "" for none
+  const char* help;
+  // Numbers (each element of a list): lo < v (lo_open) or lo <= v, and v <= hi.
+  double lo = -std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  double hi = std::numeric_limits<double>::infinity();
+  std::vector<std::string> choices;  // names (each element of a list)
+  bool is_file = false;              // a path; in a scene, relative to the scene file
+  bool fingerprint = true;           // determines the study's result (checkpoints compare it)
+};
+
+namespace detail {
+inline std::string shown(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+template <class S>
+std::string range_text(const Setting<S>& s) {
+  const bool lo = std::isfinite(s.lo), hi = std::isfinite(s.hi);
+  if (lo && hi)
+    return std::string("in ") + (s.lo_open ? "(" : "[") + shown(s.lo) + ", " + shown(s.hi) + "]";
+  if (lo)
+    return (s.lo == 0 && s.lo_open ? std::string("positive")
+                                   : (s.lo_open ? "> " : ">= ") + shown(s.lo));
+  return hi ? "<= " + shown(s.hi) : "";
+}
+template <class S>
+bool in_range(const Setting<S>& s, double v) {
+  return std::isfinite(v) && (s.lo_open ? v > s.lo : v >= s.lo) && v <= s.hi;
+}
+template <class S>
+void check_number(const Setting<S>& s, double v, const std::string& where) {
+  if (!in_range(s, v))
+    throw Error(where + s.key + " must be " + range_text(s) + ", not " + shown(v));
+}
+template <class S>
+void check_name(const Setting<S>& s, const std::string& v, const std::string& where) {
+  if (s.choices.empty() || std::find(s.choices.begin(), s.choices.end(), v) != s.choices.end())
+    return;
+  std::string list;
+  for (const std::string& c : s.choices) list += (list.empty() ? "" : ", ") + c;
+  throw Error(where + s.key + ": unknown value '" + v + "' (" + list + ")");
+}
+}  // namespace detail
+
+// Checks every setting of `s` against its entry's range and choices; `where` prefixes the
+// message (a scene line, or a flag's name).
+template <class S>
+void check_settings(const std::vector<Setting<S>>& table, const S& s, const std::string& where) {
+  for (const Setting<S>& e : table)
+    std::visit(
+        [&](auto m) {
+          using T = std::decay_t<decltype(s.*m)>;
+          if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>)
+            detail::check_number(e, static_cast<double>(s.*m), where);
+          if constexpr (std::is_same_v<T, std::vector<double>>)
+            for (double v : s.*m) detail::check_number(e, v, where);
+          if constexpr (std::is_same_v<T, std::string>) detail::check_name(e, s.*m, where);
+          if constexpr (std::is_same_v<T, std::vector<std::string>>)
+            for (const std::string& v : s.*m) detail::check_name(e, v, where);
+        },
+        e.member);
+}
+
+// The scene's [study] keys of the table over `s` (each key read is then known to the scene),
+// each checked, an error naming the scene line.
+template <class S>
+void read_settings(const std::vector<Setting<S>>& table, const Scene& scene,
+                   const std::string& study, S& s) {
+  for (const Setting<S>& e : table) {
+    const std::string key = study + "." + e.key;
+    auto at = [&] { return scene.where(key, study) + ": " + study + "."; };
+    bool found = false;
+    std::visit(
+        [&](auto m) {
+          using T = std::decay_t<decltype(s.*m)>;
+          if constexpr (std::is_same_v<T, double>) {
+            if (auto v = scene.number(key)) s.*m = *v, found = true;
+          } else if constexpr (std::is_same_v<T, int>) {
+            if (auto v = scene.integer(key)) {
+              detail::check_number(e, static_cast<double>(*v), at());  // before the cast
+              s.*m = static_cast<int>(*v), found = true;
+            }
+          } else if constexpr (std::is_same_v<T, bool>) {
+            if (auto v = scene.boolean(key)) s.*m = *v, found = true;
+          } else if constexpr (std::is_same_v<T, std::string>) {
+            if (auto v = e.is_file ? scene.file(key) : scene.string(key)) s.*m = *v, found = true;
+          } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+            if (auto v = scene.numbers(key)) s.*m = *v, found = true;
+          } else {
+            if (auto v = scene.strings(key)) s.*m = *v, found = true;
+          }
+        },
+        e.member);
+    if (found) check_settings<S>({e}, s, at());
+  }
+}
+
+// The settings by key, for --dry-run and outputs; `fingerprint_only`: those that determine the
+// result (a checkpoint's fingerprint).
+template <class S>
+nlohmann::json settings_json(const std::vector<Setting<S>>& table, const S& s,
+                             bool fingerprint_only = false) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const Setting<S>& e : table)
+    if (e.fingerprint || !fingerprint_only) std::visit([&](auto m) { j[e.key] = s.*m; }, e.member);
+  return j;
+}
+
+// The table of a study's keys for docs/cli.md: flag, scene key, meaning, unit, range, default.
+template <class S>
+std::string settings_markdown(const std::vector<Setting<S>>& table, const std::string& study,
+                              const S& defaults = S()) {
+  std::ostringstream os;
+  os << "| flag | scene key | meaning | unit | range | default |\n|---|---|---|---|---|---|\n";
+  for (const Setting<S>& e : table) {
+    std::string range = detail::range_text(e);
+    for (const std::string& c : e.choices) range += (range.empty() ? "" : ", ") + ("`" + c + "`");
+    nlohmann::json d;
+    std::visit([&](auto m) { d = defaults.*m; }, e.member);
+    std::string dflt;
+    for (const nlohmann::json& v : d.is_array() ? d : nlohmann::json::array({d}))
+      dflt += (dflt.empty() ? "" : ", ") + (v.is_string()   ? v.get<std::string>()
+                                            : v.is_number() ? detail::shown(v.get<double>())
+                                                            : v.dump());
+    if (dflt.empty()) dflt = "none";
+    os << "| `" << e.flag << "` | `" << study << "." << e.key << "` | " << e.help << " | "
+       << (*e.unit ? e.unit : "-") << " | " << (range.empty() ? "-" : range) << " | " << dflt
+       << " |\n";
+  }
+  return os.str();
+}
+
+}  // namespace erythro::studies
