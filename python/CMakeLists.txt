@@ -9,11 +9,6 @@ endif()
 find_package(Python3 COMPONENTS Interpreter Development REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
 
-# The extension is a shared object: the static libraries it links must be position
-# independent (costs the program nothing measurable on x86-64).
-set_target_properties(erythro_mesh erythro_core erythro_minimizers erythro_studies
-                      PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
 set(_erythro_package ${PROJECT_BINARY_DIR}/python/erythro)
 # NO_EXTRAS: no link-time optimization (the libraries are not built with it; it only slows
 # the link).

@@ -6,7 +6,6 @@
 
 #include "mesh/error.hpp"
 #include "mesh/io.hpp"
-#include "studies/cli_params.hpp"
 
 namespace erythro::python {
 
@@ -33,52 +32,22 @@ ParameterOverrides to_overrides(const py::dict& keywords) {
   return o;
 }
 
-// Temporary, until studies/parameter_settings.hpp lands on main: the keywords become the
-// command line's flags (scene key k_bend is flag --k-bend) and go through the program's own
-// parser, so that no parameter list is written here.
-core::Parameters resolve_parameters(const studies::Scene& scene, const ParameterOverrides& given,
-                                    const std::string& default_preset, bool network) {
-  CLI::App app("parameters");
-  studies::ParameterFlags flags(default_preset);
-  flags.add_to(app, network ? studies::ParameterFlags::Scope::network
-                            : studies::ParameterFlags::Scope::lattice);
-  std::vector<std::string> args;
-  for (const auto& [key, value] : given) {
-    std::string flag = "--" + key;
-    for (char& c : flag)
-      if (c == '_') c = '-';
-    if (!app.get_option_no_throw(flag)) throw Error("unknown parameter '" + key + "'");
-    // --flag=value: a negative number must not read as a flag.
-    if (const double* d = std::get_if<double>(&value)) {
-      char text[32];
-      std::snprintf(text, sizeof text, "%.17g", *d);
-      args.push_back(flag + "=" + text);
-    } else {
-      args.push_back(flag + "=" + std::get<std::string>(value));
-    }
-  }
-  std::reverse(args.begin(), args.end());  // CLI11 parses a reversed vector
-  try {
-    app.parse(args);
-  } catch (const CLI::ParseError& e) {
-    throw Error("parameters: " + std::string(e.what()));
-  }
-  return flags.resolve(scene);
-}
-
 py::list parameter_keys() {
-  CLI::App app("parameters");
-  studies::ParameterFlags flags;
-  flags.add_to(app, studies::ParameterFlags::Scope::network);
+  using Kind = studies::ParameterKey::Kind;
   py::list keys;
-  for (const CLI::Option* o : app.get_options()) {
-    if (o->get_group() != "Model parameters") continue;
-    std::string key = o->get_name().substr(2);  // --k-bend -> k_bend
-    for (char& c : key)
-      if (c == '-') c = '_';
+  for (const studies::ParameterKey& k : studies::parameter_keys()) {
     py::dict d;
-    d["key"] = key;
-    d["help"] = o->get_description();
+    d["key"] = k.key;
+    d["symbol"] = k.symbol;
+    d["meaning"] = k.meaning;
+    d["unit"] = k.unit;
+    d["kind"] = k.kind == Kind::number    ? "number"
+                : k.kind == Kind::integer ? "integer"
+                : k.kind == Kind::name    ? "name"
+                                          : "file";
+    d["network_only"] = k.network_only;
+    d["choices"] = k.choices;
+    d["help"] = k.help();
     keys.append(d);
   }
   return keys;
@@ -153,32 +122,9 @@ std::optional<double> StudyOptions::number(const char* key) const {
   return given(key) ? options_[key].cast<double>() : from_scene;
 }
 
-std::optional<int64_t> StudyOptions::integer(const char* key) const {
-  const auto from_scene = scene_.integer(scene_key(key));
-  return given(key) ? options_[key].cast<int64_t>() : from_scene;
-}
-
 std::optional<bool> StudyOptions::boolean(const char* key) const {
   const auto from_scene = scene_.boolean(scene_key(key));
   return given(key) ? options_[key].cast<bool>() : from_scene;
-}
-
-std::optional<std::string> StudyOptions::text(const char* key) const {
-  const auto from_scene = scene_.string(scene_key(key));
-  return given(key) ? options_[key].cast<std::string>() : from_scene;
-}
-
-std::optional<std::vector<double>> StudyOptions::numbers(const char* key) const {
-  const auto from_scene = scene_.numbers(scene_key(key));
-  return given(key) ? options_[key].cast<std::vector<double>>() : from_scene;
-}
-
-std::optional<std::string> StudyOptions::file(const char* key) const {
-  const auto from_scene = scene_.file(scene_key(key));
-  if (!given(key)) return from_scene;
-  const auto path = as_path(options_[key]);
-  if (!path) throw Error(std::string(key) + ": expected a path");
-  return path;
 }
 
 std::string StudyOptions::where(const char* key) const {

@@ -8,30 +8,25 @@
 #include "convert.hpp"
 #include "core/energy.hpp"
 #include "mesh/surface.hpp"
-#include "studies/cli_params.hpp"  // studies::to_json(Parameters)
 #include "studies/mesh_units.hpp"
 #include "studies/network.hpp"
+#include "studies/parameter_settings.hpp"
 #include "studies/relax.hpp"
 #include "studies/scene.hpp"
 
 namespace erythro::python {
 
 // Scene key -> value, as the scene file's [parameters] table ("k_bend" -> 300.0, "link_law" ->
-// "fene", "preset" -> "deflation").
-using ParameterOverrides = std::map<std::string, std::variant<double, std::string>>;
+// "fene", "preset" -> "deflation"): the keywords, resolved by studies::resolve_parameters
+// (studies/parameter_settings.hpp), the program's own table.
+using studies::ParameterOverrides;
+using studies::resolve_parameters;
 
-// Python keywords as overrides: numbers (not bools) and strings; throws erythro::Error for any
-// other type, naming the key.
+// Python keywords as overrides: numbers (not bools), strings and paths; throws erythro::Error
+// for any other type, naming the key.
 ParameterOverrides to_overrides(const py::dict& keywords);
 
-// The parameters of a run: `default_preset` unless "preset" is given, then the scene's
-// [parameters] keys, then the overrides; validated. Throws erythro::Error naming an unknown key
-// or an out-of-range value. `network` false: only the keys of the flat lattice.
-core::Parameters resolve_parameters(const studies::Scene& scene, const ParameterOverrides& given,
-                                    const std::string& default_preset = "tweezers",
-                                    bool network = true);
-
-// The keys resolve_parameters takes, each as a dict (key, meaning with its unit, ...).
+// The parameter table (studies::parameter_keys()), one dict per key.
 py::list parameter_keys();
 
 // erythro.Parameters: the overrides it was made from (what later keywords add to) and their
@@ -60,20 +55,15 @@ Input read_input(const py::handle& mesh, const py::handle& reference, double twe
                  const studies::MeshUnits& units);
 mesh::Surface to_surface(const py::handle& mesh, const studies::MeshUnits& units = {});
 
-// A study's settings: each the keyword if given (not None), else the scene's `<table>.<key>`,
-// else unset. The scene is asked even where a keyword overrides it, so that its key counts as
-// known (Scene::check_known).
+// The stopping keys of a study: each the keyword if given (not None), else the scene's
+// `<table>.<key>`, else unset. The scene is asked even where a keyword overrides it, so that its
+// key counts as known (Scene::check_known).
 class StudyOptions {
  public:
   StudyOptions(const py::dict& options, const studies::Scene& scene, std::string table)
       : options_(options), scene_(scene), table_(std::move(table)) {}
   std::optional<double> number(const char* key) const;
-  std::optional<int64_t> integer(const char* key) const;
   std::optional<bool> boolean(const char* key) const;
-  std::optional<std::string> text(const char* key) const;
-  std::optional<std::vector<double>> numbers(const char* key) const;
-  // A file: the scene's value is resolved against the scene's directory.
-  std::optional<std::string> file(const char* key) const;
   // "path:line" of the scene's value, for messages about it.
   std::string where(const char* key) const;
   const studies::Scene& scene() const { return scene_; }

@@ -10,7 +10,6 @@
 #include "inputs.hpp"
 #include "mesh/error.hpp"
 #include "mesh/io.hpp"
-#include "studies/cli_params.hpp"
 #include "studies/interrupt.hpp"
 #include "studies/network.hpp"
 

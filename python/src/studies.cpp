@@ -14,10 +14,11 @@
 #include "mesh/error.hpp"
 #include "mesh/io.hpp"
 #include "studies/checkpoint.hpp"
-#include "studies/cli_params.hpp"
 #include "studies/deflation.hpp"
 #include "studies/experiment.hpp"
 #include "studies/interrupt.hpp"
+#include "studies/settings.hpp"
+#include "studies/stretch.hpp"
 #include "studies/tweezers.hpp"
 
 namespace erythro::python {
@@ -135,6 +136,39 @@ studies::Scene read_scene(const py::dict& options, const char* study) {
   return scene;
 }
 
+// A study's settings (its [stretch] or [deflate] table): the scene's keys over the defaults
+// of S, then each keyword given (not None) over them, checked by the study's own table
+// (studies/settings.hpp) as the program's flags are.
+template <class S>
+S study_settings(const std::vector<studies::Setting<S>>& table, const studies::Scene& scene,
+                 const std::string& study, const py::dict& options) {
+  S s;
+  studies::read_settings(table, scene, study, s);
+  for (const studies::Setting<S>& e : table) {
+    if (!options.contains(e.key) || options[e.key].is_none()) continue;
+    const py::handle v = options[e.key];
+    std::visit(
+        [&](auto m) {
+          using T = std::decay_t<decltype(s.*m)>;
+          try {
+            if constexpr (std::is_same_v<T, std::string>) {
+              const auto path = e.is_file ? as_path(v) : std::nullopt;
+              s.*m = path ? *path : v.cast<std::string>();
+            } else {
+              s.*m = v.cast<T>();
+            }
+          } catch (const py::cast_error&) {
+            throw Error(std::string(e.key) + ": expected " +
+                        (std::is_same_v<T, std::string> ? "a string" : "a number or list") +
+                        ", got " + std::string(py::str(v)));
+          }
+        },
+        e.member);
+    studies::check_settings<S>({e}, s, "");
+  }
+  return s;
+}
+
 py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::dict& kw) {
   const studies::MeshUnits units = mesh_units(options);
   Input in =
@@ -214,25 +248,23 @@ py::dict curve_arrays(const std::vector<studies::TweezersPoint>& curve) {
 py::dict tweezers_study(const py::dict& options, const py::dict& kw) {
   const studies::Scene scene = read_scene(options, "stretch");
   const StudyOptions o(options, scene, "stretch");
+  const studies::StretchSettings st =
+      study_settings(studies::stretch_settings(), scene, "stretch", options);
   studies::RampSettings rs;
-  rs.force_max_pN = o.number("force_max_pN").value_or(200);
-  rs.steps = static_cast<int>(o.integer("steps").value_or(10));
-  rs.snapshots_pN = o.numbers("snapshots_pN").value_or(std::vector<double>{});
-  const std::string solver = o.text("solver").value_or("newton");
+  rs.force_max_pN = st.force_max_pN;
+  rs.steps = st.steps;
+  rs.snapshots_pN = st.snapshots_pN;
+  const std::string& solver = st.solver;
   const studies::Stopping stop_rule = stopping(o);
-  const std::string experiment_file = o.file("experiment").value_or("");
+  const std::string& experiment_file = st.experiment;
   // One ramp per call: a scene's list of bending models (Fig. 7) is a loop for the caller.
-  const auto models = scene.strings("stretch.bending_models");
-  if (models && models->size() > 1)
-    throw Error(scene.where("stretch.bending_models") +
-                ": stretch.bending_models: erythro.tweezers_ramp runs one model; call it once "
-                "per model with bending=...");
-  scene.boolean("stretch.plot");  // known; the module draws no figures
-  if (!(rs.force_max_pN > 0 && std::isfinite(rs.force_max_pN)))
-    throw Error(o.where("force_max_pN") + ": force_max_pN must be positive");
-  if (rs.steps < 1) throw Error(o.where("steps") + ": steps must be at least 1");
+  const std::vector<std::string>& models = st.bending_models;
+  if (models.size() > 1)
+    throw Error(scene.where("stretch.bending_models", "bending_models") +
+                ": erythro.tweezers_ramp runs one bending model; call it once per model with "
+                "bending=...");
   ParameterOverrides given = merge_overrides(options["parameters"], kw);
-  if (models && models->size() == 1 && !given.count("bending")) given["bending"] = models->front();
+  if (models.size() == 1 && !given.count("bending")) given["bending"] = models.front();
   core::Parameters params = resolve_parameters(scene, given, "tweezers");
   const bool reference_chosen =
       given.count("reference") || scene.string("parameters.reference").has_value();
@@ -302,32 +334,19 @@ py::dict tweezers_study(const py::dict& options, const py::dict& kw) {
 py::dict deflation_study(const py::dict& options, const py::dict& kw) {
   const studies::Scene scene = read_scene(options, "deflate");
   const StudyOptions o(options, scene, "deflate");
+  studies::DeflateStudy study;
+  study.settings = study_settings(studies::deflate_settings(), scene, "deflate", options);
+  const studies::DeflateSettings& st = study.settings;
   studies::DeflationSettings ds;
-  const auto k_values = o.numbers("k_bend_kBT").value_or(std::vector<double>{69, 200, 1000, 4000});
-  const auto scaled_k = o.numbers("inplane_scaled_k_bend_kBT").value_or(std::vector<double>{69});
-  const double inplane_scale = o.number("inplane_scale").value_or(0.01);
-  const double area_um2 = o.number("area_um2").value_or(134.1);
-  ds.final_volume_fraction = o.number("final_volume_fraction").value_or(0.65);
-  ds.steps = static_cast<int>(o.integer("steps").value_or(10));
-  ds.start_perturbation_nm = o.number("start_perturbation_nm").value_or(1.0);
-  ds.mode_perturbation_nm = o.number("mode_perturbation_nm").value_or(50.0);
-  ds.eigenvalues = static_cast<int>(o.integer("eigenvalues").value_or(4));
-  ds.stability = o.boolean("stability").value_or(true);
-  ds.critical_bisections = static_cast<int>(o.integer("critical_bisections").value_or(4));
-  const std::string solver = o.text("solver").value_or("newton");
+  ds.final_volume_fraction = st.final_volume_fraction;
+  ds.steps = st.steps;
+  ds.start_perturbation_nm = st.start_perturbation_nm;
+  ds.mode_perturbation_nm = st.mode_perturbation_nm;
+  ds.eigenvalues = st.eigenvalues;
+  ds.stability = st.stability;
+  ds.critical_bisections = st.critical_bisections;
+  ds.final_residual_pN = st.final_residual_pN;
   const studies::Stopping stop_rule = stopping(o);
-  ds.final_residual_pN = o.number("final_residual_pN").value_or(1e-7);
-  scene.boolean("deflate.plot");  // known; the module draws no figures
-  if (!(ds.final_residual_pN > 0))
-    throw Error(o.where("final_residual_pN") + ": final_residual_pN must be positive");
-  if (!(ds.final_volume_fraction > 0 && ds.final_volume_fraction <= 1))
-    throw Error(o.where("final_volume_fraction") + ": final_volume_fraction must be in (0, 1]");
-  if (ds.steps < 1) throw Error(o.where("steps") + ": steps must be at least 1");
-  if (ds.eigenvalues < 1) throw Error(o.where("eigenvalues") + ": eigenvalues must be at least 1");
-  if (!(area_um2 > 0)) throw Error(o.where("area_um2") + ": area_um2 must be positive");
-  if (!(inplane_scale >= 0)) throw Error(o.where("inplane_scale") + ": inplane_scale must be >= 0");
-  for (double k : k_values)
-    if (!(k > 0)) throw Error(o.where("k_bend_kBT") + ": k_bend_kBT values must be positive");
   core::Parameters params =
       resolve_parameters(scene, merge_overrides(options["parameters"], kw), "deflation");
   studies::NetworkSpec defaults;
@@ -346,15 +365,13 @@ py::dict deflation_study(const py::dict& options, const py::dict& kw) {
   }
   // The paper's sphere: area 134.1 um^2 (pi D0^2); the network is scaled to it exactly.
   mesh::Surface sphere = std::move(start.network.surface);
-  sphere.x *= std::sqrt(area_um2 * 1e6 / mesh::total_area(sphere.topology, sphere.x));
+  sphere.x *= std::sqrt(st.area_um2 * 1e6 / mesh::total_area(sphere.topology, sphere.x));
   if (start.network.coarse_grain) params = params.coarse_grained(studies::mean_link_length(sphere));
-  ds.relax.solver = studies::solver_from_string(solver);
+  ds.relax.solver = studies::solver_from_string(st.solver);
   stop_rule.apply_to(ds.relax);
   ds.relax.stop = studies::interrupted;
   ds.progress = option<bool>(options, "progress");
-  std::vector<studies::DeflationCase> cases;
-  for (double k : k_values) cases.push_back({k, 1.0});
-  for (double k : scaled_k) cases.push_back({k, inplane_scale});
+  const std::vector<studies::DeflationCase> cases = study.cases();
   nlohmann::json header = {{"network", start.source},
                            {"vertices", sphere.topology.num_vertices()},
                            {"coarse_grained", start.network.coarse_grain},
