@@ -7,6 +7,7 @@
 
 #include "convert.hpp"
 #include "core/energy.hpp"
+#include "mesh/error.hpp"
 #include "mesh/surface.hpp"
 #include "studies/mesh_units.hpp"
 #include "studies/network.hpp"
@@ -81,16 +82,22 @@ class StudyOptions {
 // the command line.
 studies::Stopping stopping(const StudyOptions& options);
 
-// An option that the Python wrapper always passes.
+// An option that the Python wrapper always passes; a value of the wrong type throws
+// erythro::Error naming the key.
 template <class T>
 T option(const py::dict& options, const char* key) {
-  return options[key].cast<T>();
+  try {
+    return options[key].cast<T>();
+  } catch (const py::cast_error&) {
+    throw Error(std::string(key) +
+                ": a value of the wrong type: " + std::string(py::str(options[key])));
+  }
 }
 // ... or None.
 template <class T>
 std::optional<T> optional_option(const py::dict& options, const char* key) {
   if (!options.contains(key) || options[key].is_none()) return std::nullopt;
-  return options[key].cast<T>();
+  return option<T>(options, key);
 }
 
 }  // namespace erythro::python

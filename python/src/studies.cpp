@@ -169,6 +169,28 @@ S study_settings(const std::vector<studies::Setting<S>>& table, const studies::S
   return s;
 }
 
+// The solver and stopping options of erythro.relax, as `erythro relax` takes them.
+studies::RelaxSettings relax_settings(const py::dict& options, const studies::Stopping& rule) {
+  studies::RelaxSettings settings;
+  rule.apply_to(settings);
+  settings.solver = studies::solver_from_string(option<std::string>(options, "solver"));
+  const auto newton = option<std::string>(options, "newton");
+  if (newton == "levenberg-marquardt")
+    settings.globalization = minimizers::Globalization::levenberg_marquardt;
+  else if (newton != "trust-region")
+    throw Error("newton must be \"trust-region\" or \"levenberg-marquardt\", not \"" + newton +
+                "\"");
+  auto& tol = settings.tolerances;
+  if (auto v = optional_option<double>(options, "residual_max_pN")) tol.residual_max_pN = *v;
+  if (auto v = optional_option<double>(options, "energy_rel")) tol.energy_rel = *v;
+  if (auto v = optional_option<int>(options, "max_iterations")) tol.max_iterations = *v;
+  if (auto v = optional_option<double>(options, "time_limit_s")) tol.max_wall_s = *v;
+  if (!(tol.max_iterations > 0)) throw Error("max_iterations must be positive");
+  if (!(tol.max_wall_s > 0)) throw Error("time_limit_s must be positive");
+  if (option<bool>(options, "progress")) settings.log = &std::cerr;
+  return settings;
+}
+
 py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::dict& kw) {
   const studies::MeshUnits units = mesh_units(options);
   Input in =
@@ -185,25 +207,9 @@ py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::
     throw Error(in.source + ": the start is outside the energy's domain: " +
                 core::describe_infeasibility(energy, s.x));
 
-  studies::RelaxSettings settings;
   const studies::Scene no_scene;
   const studies::Stopping stop_rule = stopping(StudyOptions(options, no_scene, ""));
-  stop_rule.apply_to(settings);
-  settings.solver = studies::solver_from_string(option<std::string>(options, "solver"));
-  const auto newton = option<std::string>(options, "newton");
-  if (newton == "levenberg-marquardt")
-    settings.globalization = minimizers::Globalization::levenberg_marquardt;
-  else if (newton != "trust-region")
-    throw Error("newton must be \"trust-region\" or \"levenberg-marquardt\", not \"" + newton +
-                "\"");
-  auto& tol = settings.tolerances;
-  if (auto v = optional_option<double>(options, "residual_max_pN")) tol.residual_max_pN = *v;
-  if (auto v = optional_option<double>(options, "energy_rel")) tol.energy_rel = *v;
-  if (auto v = optional_option<int>(options, "max_iterations")) tol.max_iterations = *v;
-  if (auto v = optional_option<double>(options, "time_limit_s")) tol.max_wall_s = *v;
-  if (!(tol.max_iterations > 0)) throw Error("max_iterations must be positive");
-  if (!(tol.max_wall_s > 0)) throw Error("time_limit_s must be positive");
-  if (option<bool>(options, "progress")) settings.log = &std::cerr;
+  studies::RelaxSettings settings = relax_settings(options, stop_rule);
   settings.stop = studies::interrupted;
 
   minimizers::Report r;

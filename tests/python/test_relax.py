@@ -55,6 +55,8 @@ def test_residual_rule_and_other_solvers(biconcave):
     assert r["stopping"]["accuracy"] == 0  # a residual alone replaces the accuracy rule
     with pytest.raises(erythro.Error, match="solver"):
         erythro.relax(biconcave, solver="simplex", **PER_LINK)
+    with pytest.raises(erythro.Error, match="max_iterations"):
+        erythro.relax(biconcave, max_iterations=1.5, **PER_LINK)
 
 
 def test_ctrl_c_raises_keyboard_interrupt_and_restores_python_handler():
