@@ -79,7 +79,12 @@ function(erythro_library name)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/erythro>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  install(DIRECTORY ${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/erythro/${name}
+  # Eigen's objects are aligned for the instruction set they were compiled for: code that shares
+  # them with the libraries must be compiled for the same one.
+  if(ERYTHRO_NATIVE AND ERYTHRO_HAS_X86_64_V3)
+    target_compile_options(erythro_${name} INTERFACE $<INSTALL_INTERFACE:-march=x86-64-v3>)
+  endif()
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/erythro/${name}
     FILES_MATCHING PATTERN "*.hpp" PATTERN "data" EXCLUDE PATTERN "scenes" EXCLUDE)
 endfunction()
 include(GNUInstallDirs)

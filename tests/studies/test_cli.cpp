@@ -1007,7 +1007,7 @@ TEST_F(Cli, SceneErrorsNameTheFileAndLine) {
       {"study = \"stretch\"\n[stretch\n", "bad.toml:2:"},
       {"study = \"stretch\"\n[parameters]\nk_bend = -1\n", "k_bend = -1 is out of range"},
       {"study = \"stretch\"\n[parameters]\nbending = \"eq5\"\n",
-       "parameters.bending must be \"eq4\" or \"eq15\""},
+       "parameters.bending must be eq4 or eq15, not \"eq5\""},
       {"study = \"stretch\"\n[network]\nshape = \"cube\"\n", "network.shape must be"},
       {"study = \"stretch\"\n[stretch]\nexperiment = \"missing.csv\"\n", "missing.csv"},
       // Non-ASCII bytes are refused before toml++ 3.3.0 sees them (it has undefined behaviour on
