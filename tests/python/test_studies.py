@@ -93,3 +93,17 @@ def test_ctrl_c_stops_a_ramp_and_its_checkpoint_resumes(tmp_path):
     # The steps done are in the checkpoint; resuming finishes the same ramp.
     r = erythro.tweezers_ramp(force_max_pN=200, steps=40, out=tmp_path, resume=True, **SMALL)
     assert r["resumed_steps"] > 0 and len(r["curve"]["force_pN"]) == 41
+
+
+def test_ctrl_c_stops_a_deflation():
+    import os
+    import signal
+    import threading
+
+    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt, match="deflation: interrupted"):
+        erythro.deflation(level=4, vertices=1800, k_bend_kBT=[69], inplane_scaled_k_bend_kBT=[],
+                          stability=False)
+    timer.join()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
