@@ -12,6 +12,7 @@ add_library(erythro_studies
   observables.cpp
   parameter_settings.cpp
   relax.cpp
+  relax_study.cpp
   report.cpp
   scene.cpp
   sphere_bending.cpp

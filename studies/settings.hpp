@@ -41,6 +41,7 @@ struct Setting {
   double hi = std::numeric_limits<double>::infinity();
   std::vector<std::string> choices;  // names (each element of a list)
   bool is_file = false;              // a path; in a scene, relative to the scene file
+  bool infinite_ok = false;          // +inf is a value (a limit that is off)
   bool fingerprint = true;           // determines the study's result (checkpoints compare it)
 };
 
@@ -62,6 +63,7 @@ std::string range_text(const Setting<S>& s) {
 }
 template <class S>
 bool in_range(const Setting<S>& s, double v) {
+  if (s.infinite_ok && v == std::numeric_limits<double>::infinity()) return true;
   return std::isfinite(v) && (s.lo_open ? v > s.lo : v >= s.lo) && v <= s.hi;
 }
 template <class S>
@@ -143,12 +145,14 @@ nlohmann::json settings_json(const std::vector<Setting<S>>& table, const S& s,
   return j;
 }
 
-// The table of a study's keys for docs/cli.md: flag, scene key, meaning, unit, range, default.
+// The table of a study's keys for docs/cli.md: flag, scene key (study.key; `study` empty: a
+// study without a scene table, the key alone), meaning, unit, range, default.
 template <class S>
 std::string settings_markdown(const std::vector<Setting<S>>& table, const std::string& study,
                               const S& defaults = S()) {
   std::ostringstream os;
-  os << "| flag | scene key | meaning | unit | range | default |\n|---|---|---|---|---|---|\n";
+  os << "| flag | " << (study.empty() ? "key" : "scene key")
+     << " | meaning | unit | range | default |\n|---|---|---|---|---|---|\n";
   for (const Setting<S>& e : table) {
     std::string range = detail::range_text(e);
     for (const std::string& c : e.choices) range += (range.empty() ? "" : ", ") + ("`" + c + "`");
@@ -160,9 +164,9 @@ std::string settings_markdown(const std::vector<Setting<S>>& table, const std::s
                                             : v.is_number() ? detail::shown(v.get<double>())
                                                             : v.dump());
     if (dflt.empty()) dflt = "none";
-    os << "| `" << e.flag << "` | `" << study << "." << e.key << "` | " << e.help << " | "
-       << (*e.unit ? e.unit : "-") << " | " << (range.empty() ? "-" : range) << " | " << dflt
-       << " |\n";
+    os << "| `" << e.flag << "` | `" << (study.empty() ? "" : study + ".") << e.key << "` | "
+       << e.help << " | " << (*e.unit ? e.unit : "-") << " | " << (range.empty() ? "-" : range)
+       << " | " << dflt << " |\n";
   }
   return os.str();
 }

@@ -152,6 +152,26 @@ TEST_F(MeshFormats, ObjBadInputNamesFileAndLine) {
   EXPECT_EQ(error_of([&] { read_obj(h); }), h + ": no faces ('f' lines): not an OBJ mesh");
 }
 
+// A file of binary garbage: the message quotes a short excerpt with the bytes outside printable
+// ASCII escaped, never the raw bytes (they would garble the terminal).
+TEST_F(MeshFormats, BinaryGarbageIsQuotedShortAndEscaped) {
+  std::string bytes;
+  for (int i = 0; i < 400; ++i) bytes += static_cast<char>((i * 37 + 11) % 256);
+  bytes[0] = 'Q';  // not a known OBJ statement
+  for (const char* name : {"g.obj", "g.off", "g.ply", "g.vtk", "g.stl"}) {
+    const std::string file = write(name, bytes);
+    const std::string e = error_of([&] { read_face_list(file); });
+    EXPECT_THAT(e, StartsWith(file)) << name;
+    EXPECT_LT(e.size(), file.size() + 260) << name << ": " << e;
+    for (const char c : e)
+      EXPECT_TRUE(c >= 0x20 && c < 0x7f) << name << ": byte " << int(c) << " in the message " << e;
+  }
+  const std::string obj = error_of([&] { read_face_list(write("h.obj", bytes)); });
+  EXPECT_THAT(obj, HasSubstr("cannot read 'Q"));
+  EXPECT_THAT(obj, HasSubstr("\\x"));
+  EXPECT_THAT(obj, HasSubstr("...'"));
+}
+
 // ---- STL ----------------------------------------------------------------------------------
 
 TEST_F(MeshFormats, StlAsciiRoundTripIsExactAndMergesTheCorners) {

@@ -783,6 +783,25 @@ TEST_F(Cli, RelaxThatDoesNotConvergeSaysSoAndExitsFour) {
   EXPECT_EQ(s["converged"], false);
 }
 
+// Pure bending (both in-plane terms off): nothing holds the junctions apart along the surface,
+// the run cannot end at a minimum, and the message says why and what to do.
+TEST_F(Cli, RelaxWithoutInplaneTermsSaysWhyAndWhatToDo) {
+  run_json({"mesh", "--level", "2", "--surface", "biconcave", "--out", file("bc.ply")});
+  const Args common = {"--preset", "deflation", "--reference", "per_link", "--quiet"};
+  Args off = {"relax", file("bc.ply"), "--out", file("o"), "--scale-inplane", "0"};
+  off.insert(off.end(), common.begin(), common.end());
+  const Result r = run(off);
+  EXPECT_EQ(r.status, 4) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("With both in-plane terms off"));
+  EXPECT_THAT(r.err, HasSubstr("--scale-inplane 0.01"));
+  // With the paper's 1% kept, the same relaxation ends at a verified minimum.
+  Args kept = {"relax", file("bc.ply"), "--out", file("p"), "--scale-inplane", "0.01"};
+  kept.insert(kept.end(), common.begin(), common.end());
+  const Result ok = run(kept);
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  EXPECT_THAT(ok.err, Not(HasSubstr("in-plane terms off")));
+}
+
 TEST_F(Cli, Fig4ReportsBothBendingModels) {
   const Result r =
       run({"fig4", "--level", "3", "--vertices", "560", "--out", file("f4"), "--quiet"});

@@ -11,6 +11,7 @@
 #include "mesh/error.hpp"
 #include "studies/deflation.hpp"
 #include "studies/parameter_settings.hpp"
+#include "studies/relax_study.hpp"
 #include "studies/scene.hpp"
 #include "studies/stretch.hpp"
 
@@ -99,6 +100,7 @@ TEST(StudySettings, DocsTablesAreTheTables) {
   using namespace erythro::studies;
   expect_docs_table("stretch settings", settings_markdown(stretch_settings(), "stretch"));
   expect_docs_table("deflate settings", settings_markdown(deflate_settings(), "deflate"));
+  expect_docs_table("relax settings", settings_markdown(relax_run_settings(), ""));
 }
 
 // The table's reader: scene keys checked against their ranges and choices at their line.

@@ -1,0 +1,132 @@
+#include "studies/relax_study.hpp"
+
+#include <filesystem>
+#include <iostream>
+
+#include "mesh/atomic_file.hpp"
+#include "mesh/error.hpp"
+#include "mesh/io.hpp"
+#include "studies/network.hpp"
+
+namespace erythro::studies {
+
+const std::vector<Setting<RelaxRunSettings>>& relax_run_settings() {
+  using S = RelaxRunSettings;
+  ERYTHRO_SETTINGS_TABLE(
+      static const std::vector<Setting<S>> table = {
+          {.key = "tweezers_force_pN",
+           .flag = "--tweezers-force",
+           .member = &S::tweezers_force_pN,
+           .unit = "pN",
+           .help =
+               "total optical-tweezers force F on the 5% of vertices at largest and smallest x"},
+          {.key = "solver",
+           .flag = "--solver",
+           .member = &S::solver,
+           .unit = "",
+           .help = "newton (CHOLMOD), lbfgs (NLopt), fire (damped MD) or cgmd (the paper's damped "
+                   "CGMD, T0 = 0)",
+           .choices = solver_names()},
+          {.key = "newton",
+           .flag = "--newton",
+           .member = &S::newton,
+           .unit = "",
+           .help = "Newton's globalization: trust-region (Steihaug-Toint CG) or "
+                   "levenberg-marquardt (line search)",
+           .choices = {"trust-region", "levenberg-marquardt"}},
+          {.key = "residual_max_pN",
+           .flag = "--residual-max",
+           .member = &S::residual_max_pN,
+           .unit = "pN",
+           .help = "... and the largest vertex force at most this (inf: no limit)",
+           .lo = 0,
+           .lo_open = true,
+           .infinite_ok = true},
+          {.key = "energy_rel",
+           .flag = "--energy-rel",
+           .member = &S::energy_rel,
+           .unit = "",
+           .help =
+               "also stop when an iteration changes the energy by at most this, relative (0: off)",
+           .lo = 0},
+          {.key = "max_iterations",
+           .flag = "--max-iterations",
+           .member = &S::max_iterations,
+           .unit = "",
+           .help = "iteration limit (energy evaluations for lbfgs)",
+           .lo = 1,
+           .hi = 1e9},
+          {.key = "time_limit_s",
+           .flag = "--time-limit",
+           .member = &S::time_limit_s,
+           .unit = "s",
+           .help = "wall-time limit (inf: none)",
+           .lo = 0,
+           .lo_open = true,
+           .infinite_ok = true},
+          {.key = "lbfgs_memory",
+           .flag = "--lbfgs-memory",
+           .member = &S::lbfgs_memory,
+           .unit = "",
+           .help = "L-BFGS correction pairs kept",
+           .lo = 1,
+           .hi = 1000},
+      };)
+  return table;
+}
+
+namespace {
+RelaxSettings relax_settings(const RelaxStudy& study, bool quiet) {
+  const RelaxRunSettings& s = study.settings;
+  RelaxSettings r;
+  r.tolerances.residual_max_pN = s.residual_max_pN;
+  r.tolerances.energy_rel = s.energy_rel;
+  r.tolerances.max_iterations = s.max_iterations;
+  r.tolerances.max_wall_s = s.time_limit_s;
+  r.lbfgs_memory = s.lbfgs_memory;
+  study.stopping.apply_to(r);
+  r.solver = solver_from_string(s.solver);
+  if (s.newton == "levenberg-marquardt")
+    r.globalization = minimizers::Globalization::levenberg_marquardt;
+  if (!quiet) r.log = &std::cerr;
+  return r;
+}
+
+void write_outputs(const core::Energy& energy, const mesh::Surface& s, const nlohmann::json& j,
+                   const std::string& out) {
+  std::filesystem::create_directories(out);
+  const std::string dir = out + "/";
+  mesh::write_ply(dir + "relaxed.ply", s);
+  mesh::Points g;
+  energy.evaluate(s.x, &g);
+  const mesh::Points force = -g;
+  mesh::write_vtp(dir + "relaxed.vtp", s,
+                  {{"force_pN", 3, {force.data(), force.data() + force.size()}}});
+  write_atomically(dir + "summary.json", [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+}
+}  // namespace
+
+RelaxOutcome run_relax(const RelaxStudy& study, const std::string& out, bool quiet) {
+  check_settings(relax_run_settings(), study.settings, "relax.");
+  const core::Parameters& params = study.parameters;
+  NetworkInput in =
+      read_network(study.mesh, study.reference_mesh, study.settings.tweezers_force_pN, study.units);
+  RelaxOutcome o{{}, {}, std::move(in.surface), false};
+  mesh::Surface& s = o.relaxed;
+  check_input_scale(s.topology, s.x, in.reference, study.mesh, study.reference_mesh, params, false,
+                    study.units);
+  const core::Energy energy(s.topology, params, in.reference, std::move(in.loads));
+  if (!energy.evaluate(s.x).feasible)
+    throw Error(study.mesh + ": the start is outside the energy's domain: " +
+                core::describe_infeasibility(energy, s.x));
+  o.report = relax(energy, s.x, relax_settings(study, quiet));
+  o.summary = relax_summary(energy, s.x, o.report);
+  o.summary["mesh"] = study.mesh;
+  o.summary["stopping"] = study.stopping.to_json();
+  o.summary.update(study.units.to_json());
+  o.self_intersecting = o.summary["self_intersecting"].get<bool>();
+  if (!out.empty()) write_outputs(energy, s, o.summary, out);
+  return o;
+}
+
+}  // namespace erythro::studies
