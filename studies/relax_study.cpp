@@ -92,40 +92,50 @@ RelaxSettings relax_settings(const RelaxStudy& study, bool quiet) {
   return r;
 }
 
-void write_outputs(const core::Energy& energy, const mesh::Surface& s, const nlohmann::json& j,
-                   const std::string& out) {
+void write_outputs(const RelaxOutcome& o, const std::string& out) {
   std::filesystem::create_directories(out);
   const std::string dir = out + "/";
-  mesh::write_ply(dir + "relaxed.ply", s);
-  mesh::Points g;
-  energy.evaluate(s.x, &g);
-  const mesh::Points force = -g;
-  mesh::write_vtp(dir + "relaxed.vtp", s,
-                  {{"force_pN", 3, {force.data(), force.data() + force.size()}}});
-  write_atomically(dir + "summary.json", [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+  mesh::write_ply(dir + "relaxed.ply", o.relaxed);
+  mesh::write_vtp(dir + "relaxed.vtp", o.relaxed,
+                  {{"force_pN", 3, {o.force.data(), o.force.data() + o.force.size()}}});
+  write_atomically(dir + "summary.json",
+                   [&](std::ostream& os) { os << o.summary.dump(2) << '\n'; });
 }
 }  // namespace
 
-RelaxOutcome run_relax(const RelaxStudy& study, const std::string& out, bool quiet) {
+RelaxOutcome relax_network(NetworkInput in, const RelaxStudy& study, bool coarse_grain, bool quiet,
+                           std::function<bool()> stop) {
   check_settings(relax_run_settings(), study.settings, "relax.");
-  const core::Parameters& params = study.parameters;
-  NetworkInput in =
-      read_network(study.mesh, study.reference_mesh, study.settings.tweezers_force_pN, study.units);
-  RelaxOutcome o{{}, {}, std::move(in.surface), false};
+  core::Parameters params = study.parameters;
+  RelaxOutcome o{{}, {}, std::move(in.surface), {}, false};
   mesh::Surface& s = o.relaxed;
-  check_input_scale(s.topology, s.x, in.reference, study.mesh, study.reference_mesh, params, false,
-                    study.units);
+  if (coarse_grain) params = params.coarse_grained(mean_link_length(s));
+  check_input_scale(s.topology, s.x, in.reference, study.mesh, study.reference_mesh, params,
+                    coarse_grain, study.units);
   const core::Energy energy(s.topology, params, in.reference, std::move(in.loads));
   if (!energy.evaluate(s.x).feasible)
     throw Error(study.mesh + ": the start is outside the energy's domain: " +
                 core::describe_infeasibility(energy, s.x));
-  o.report = relax(energy, s.x, relax_settings(study, quiet));
+  RelaxSettings settings = relax_settings(study, quiet);
+  settings.stop = std::move(stop);
+  o.report = relax(energy, s.x, settings);
   o.summary = relax_summary(energy, s.x, o.report);
   o.summary["mesh"] = study.mesh;
   o.summary["stopping"] = study.stopping.to_json();
   o.summary.update(study.units.to_json());
   o.self_intersecting = o.summary["self_intersecting"].get<bool>();
-  if (!out.empty()) write_outputs(energy, s, o.summary, out);
+  mesh::Points g;
+  energy.evaluate(s.x, &g);
+  o.force = -g;
+  return o;
+}
+
+RelaxOutcome run_relax(const RelaxStudy& study, const std::string& out, bool quiet) {
+  check_settings(relax_run_settings(), study.settings, "relax.");
+  NetworkInput in =
+      read_network(study.mesh, study.reference_mesh, study.settings.tweezers_force_pN, study.units);
+  RelaxOutcome o = relax_network(std::move(in), study, false, quiet);
+  if (!out.empty()) write_outputs(o, out);
   return o;
 }
 

@@ -8,6 +8,7 @@
 #include "core/parameters.hpp"
 #include "minimizers/solver.hpp"
 #include "studies/mesh_units.hpp"
+#include "studies/network.hpp"
 #include "studies/relax.hpp"
 #include "studies/settings.hpp"
 
@@ -39,6 +40,7 @@ struct RelaxOutcome {
   minimizers::Report report;
   nlohmann::json summary;  // summary.json
   mesh::Surface relaxed;
+  mesh::Points force;  // -gradient at the end, pN per vertex (relaxed.vtp's force_pN)
   bool self_intersecting = false;
 };
 
@@ -46,5 +48,12 @@ struct RelaxOutcome {
 // summary.json; `out` empty: writes nothing. Progress lines on stderr unless `quiet`. Throws
 // erythro::Error for bad input (before any computation).
 RelaxOutcome run_relax(const RelaxStudy& study, const std::string& out, bool quiet = false);
+
+// The same on a network already in memory (`in`: surface, reference and loads; study.mesh and
+// study.reference_mesh only name them in messages), writing nothing. `coarse_grain`: the
+// parameters are coarse-grained to the network's mean link first. `stop`, if set, is polled
+// between iterations (RelaxSettings::stop; RelaxStopped is thrown).
+RelaxOutcome relax_network(NetworkInput in, const RelaxStudy& study, bool coarse_grain, bool quiet,
+                           std::function<bool()> stop = {});
 
 }  // namespace erythro::studies

@@ -120,7 +120,7 @@ def energy(mesh, parameters=None, **keywords):
 def relax(mesh, parameters=None, *, solver="newton", accuracy=None, residual_pN=None,
           decrement_kBT=None, verify=None, reference_mesh=None, tweezers_force=0.0,
           coarse_grain=False, newton="trust-region", residual_max_pN=None, energy_rel=None,
-          max_iterations=None, time_limit_s=None, progress=False, mesh_units=None,
+          max_iterations=None, time_limit_s=None, lbfgs_memory=None, progress=False, mesh_units=None,
           scale_to_area_um2=None, skip_scale_check=False, **keywords):
     """Relaxes a network to its equilibrium shape under Eq. 1 (and the tweezers load), with the
     certified ending of `erythro relax` (docs/cli.md, "Stopping and certification").
@@ -129,7 +129,8 @@ def relax(mesh, parameters=None, *, solver="newton", accuracy=None, residual_pN=
       "cgmd". newton: "trust-region" or "levenberg-marquardt".
     Stopping: accuracy (relative error estimate of the shape's numbers) [1e-4]; residual_pN
       (RMS force, pN; alone, instead of accuracy); decrement_kBT; verify [True];
-      residual_max_pN, energy_rel, max_iterations [10000], time_limit_s.
+      residual_max_pN, energy_rel, max_iterations [10000], time_limit_s, lbfgs_memory [10]:
+      the keys of `erythro relax`'s settings table (docs/cli.md), checked by it.
     Other arguments as for Energy; progress prints the solver's lines on stderr.
 
     Returns the `erythro relax` summary.json as a dict (energy by term, solver report:
@@ -140,11 +141,11 @@ def relax(mesh, parameters=None, *, solver="newton", accuracy=None, residual_pN=
     options = {"parameters": parameters, "solver": solver, "accuracy": accuracy,
                "residual_pN": residual_pN, "decrement_kBT": decrement_kBT, "verify": verify,
                "reference_mesh": _mesh_arg(reference_mesh),
-               "tweezers_force": float(tweezers_force),
+               "tweezers_force_pN": float(tweezers_force),
                "coarse_grain": bool(coarse_grain), "newton": newton,
                "residual_max_pN": residual_max_pN, "energy_rel": energy_rel,
                "max_iterations": max_iterations, "time_limit_s": time_limit_s,
-               "progress": bool(progress)}
+               "lbfgs_memory": lbfgs_memory, "progress": bool(progress)}
     options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
     return _erythro._relax(_mesh_arg(mesh), options, keywords)
 

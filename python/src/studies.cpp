@@ -17,6 +17,7 @@
 #include "studies/deflation.hpp"
 #include "studies/experiment.hpp"
 #include "studies/interrupt.hpp"
+#include "studies/relax_study.hpp"
 #include "studies/settings.hpp"
 #include "studies/stretch.hpp"
 #include "studies/tweezers.hpp"
@@ -169,71 +170,40 @@ S study_settings(const std::vector<studies::Setting<S>>& table, const studies::S
   return s;
 }
 
-// The solver and stopping options of erythro.relax, as `erythro relax` takes them.
-studies::RelaxSettings relax_settings(const py::dict& options, const studies::Stopping& rule) {
-  studies::RelaxSettings settings;
-  rule.apply_to(settings);
-  settings.solver = studies::solver_from_string(option<std::string>(options, "solver"));
-  const auto newton = option<std::string>(options, "newton");
-  if (newton == "levenberg-marquardt")
-    settings.globalization = minimizers::Globalization::levenberg_marquardt;
-  else if (newton != "trust-region")
-    throw Error("newton must be \"trust-region\" or \"levenberg-marquardt\", not \"" + newton +
-                "\"");
-  auto& tol = settings.tolerances;
-  if (auto v = optional_option<double>(options, "residual_max_pN")) tol.residual_max_pN = *v;
-  if (auto v = optional_option<double>(options, "energy_rel")) tol.energy_rel = *v;
-  if (auto v = optional_option<int>(options, "max_iterations")) tol.max_iterations = *v;
-  if (auto v = optional_option<double>(options, "time_limit_s")) tol.max_wall_s = *v;
-  if (!(tol.max_iterations > 0)) throw Error("max_iterations must be positive");
-  if (!(tol.max_wall_s > 0)) throw Error("time_limit_s must be positive");
-  if (option<bool>(options, "progress")) settings.log = &std::cerr;
-  return settings;
-}
-
+// erythro.relax: studies::relax_network, the program's relax on a network in memory, with the
+// settings of its table (studies::relax_run_settings(), the flags of `erythro relax`).
 py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::dict& kw) {
-  const studies::MeshUnits units = mesh_units(options);
-  Input in =
-      read_input(mesh, options["reference_mesh"], option<double>(options, "tweezers_force"), units);
-  mesh::Surface& s = in.network.surface;
-  core::Parameters params =
-      resolve_parameters(studies::Scene(), merge_overrides(options["parameters"], kw));
-  const bool coarse_grain = option<bool>(options, "coarse_grain");
-  if (coarse_grain) params = params.coarse_grained(studies::mean_link_length(s));
-  studies::check_input_scale(s.topology, s.x, in.network.reference, in.source, in.reference_source,
-                             params, coarse_grain, units);
-  const core::Energy energy(s.topology, params, in.network.reference, in.network.loads);
-  if (!energy.evaluate(s.x).feasible)
-    throw Error(in.source + ": the start is outside the energy's domain: " +
-                core::describe_infeasibility(energy, s.x));
-
   const studies::Scene no_scene;
-  const studies::Stopping stop_rule = stopping(StudyOptions(options, no_scene, ""));
-  studies::RelaxSettings settings = relax_settings(options, stop_rule);
-  settings.stop = studies::interrupted;
-
-  minimizers::Report r;
+  studies::RelaxStudy study;
+  study.units = mesh_units(options);
+  study.settings = study_settings(studies::relax_run_settings(), no_scene, "relax", options);
+  Input in =
+      read_input(mesh, options["reference_mesh"], study.settings.tweezers_force_pN, study.units);
+  study.mesh = in.source;
+  study.reference_mesh = in.reference_source;
+  study.parameters = resolve_parameters(no_scene, merge_overrides(options["parameters"], kw));
+  study.stopping = stopping(StudyOptions(options, no_scene, ""));
+  const bool coarse_grain = option<bool>(options, "coarse_grain");
+  const bool quiet = !option<bool>(options, "progress");
+  studies::RelaxOutcome r;
   bool stopped = false;
-  nlohmann::json j;
   {
     py::gil_scoped_release release;
     const InterruptScope interrupts;
     try {
-      r = studies::relax(energy, s.x, settings);
-      j = studies::relax_summary(energy, s.x, r);
+      r = studies::relax_network(std::move(in.network), study, coarse_grain, quiet,
+                                 studies::interrupted);
     } catch (const studies::RelaxStopped&) {
       stopped = true;
     }
     stopped = stopped || interrupts.stopped();
   }
   if (stopped) raise_keyboard_interrupt("erythro.relax: interrupted");
-  if (in.source != "mesh") j["mesh"] = in.source;
-  j["stopping"] = stop_rule.to_json();
-  j.update(units.to_json());
-  py::dict out = to_python(j);
-  out["vertices"] = from_points(s.x);
-  out["triangles"] = from_triangles(s.topology.triangles());
-  out["relaxed"] = py::cast(s);
+  if (in.source == "mesh") r.summary.erase("mesh");  // not from a file
+  py::dict out = to_python(r.summary);
+  out["vertices"] = from_points(r.relaxed.x);
+  out["triangles"] = from_triangles(r.relaxed.topology.triangles());
+  out["relaxed"] = py::cast(r.relaxed);
   return out;
 }
 
