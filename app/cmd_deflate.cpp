@@ -9,6 +9,7 @@
 #include "app/settings_flags.hpp"
 #include "mesh/error.hpp"
 #include "studies/deflation.hpp"
+#include "studies/interrupt.hpp"
 #include "studies/network.hpp"
 #include "studies/scene.hpp"
 
@@ -79,7 +80,17 @@ Action add_deflate_command(CLI::App& app) {
       std::printf("%s\n", study.to_json().dump(2).c_str());
       return 0;
     }
-    const nlohmann::json out = run_deflate(study, o->out, o->quiet);
+    // SIGINT and SIGTERM stop the sweep in the Newton iteration under way; deflation.json keeps
+    // the cases done.
+    catch_interrupts();
+    nlohmann::json out;
+    try {
+      out = run_deflate(study, o->out, o->quiet);
+    } catch (const RelaxStopped&) {
+      std::fprintf(stderr, "deflate: interrupted; %s/deflation.json holds the cases done\n",
+                   o->out.c_str());
+      return 130;
+    }
     const bool all_found = print_cases(out);
     std::printf("wrote %s/deflation.json\n", o->out.c_str());
     if (study.settings.plot) plot_figures("deflation", o->out);

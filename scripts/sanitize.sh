@@ -8,5 +8,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset asan >/dev/null
-cmake --build --preset asan -j "${JOBS:-2}"
+# SANITIZE_TARGETS (space-separated test targets, e.g. "core_test_energy studies_test_cli"):
+# build only those (and what they need); the tests of the others are then listed as
+# <target>_NOT_BUILT, which a ctest -E '_NOT_BUILT' leaves out.
+targets=()
+for t in ${SANITIZE_TARGETS:-}; do targets+=(--target "$t"); done
+cmake --build --preset asan -j "${JOBS:-2}" "${targets[@]}"
 ctest --preset asan -j "${JOBS:-2}" "$@"

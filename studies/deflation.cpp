@@ -16,6 +16,7 @@
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "minimizers/stability.hpp"
+#include "studies/interrupt.hpp"
 #include "studies/parameter_settings.hpp"
 #include "studies/report.hpp"
 #include "studies/tweezers.hpp"
@@ -511,7 +512,8 @@ nlohmann::json DeflateStudy::to_json() const {
   return network.with_units(j);
 }
 
-nlohmann::json run_deflate(const DeflateStudy& study, const std::string& dir, bool quiet) {
+nlohmann::json run_deflate(const DeflateStudy& study, const std::string& dir, bool quiet,
+                           const GivenStart* given, mesh::Surface* sphere_out) {
   const DeflateSettings& s = study.settings;
   check_settings(deflate_settings(), s, "deflate.");
   if (study.network.shape != "sphere")
@@ -528,22 +530,24 @@ nlohmann::json run_deflate(const DeflateStudy& study, const std::string& dir, bo
   ds.seed = study.network.seed;
   ds.relax.solver = solver_from_string(s.solver);
   study.stopping.apply_to(ds.relax);
+  ds.relax.stop = interrupted;
   ds.progress = !quiet;
 
-  say(!quiet, "deflate: %s\n", study.network.describe().c_str());
+  const std::string name = given ? given->name : study.network.describe();
+  say(!quiet, "deflate: %s\n", name.c_str());
   core::Parameters params = study.parameters;
-  StartNetwork start = make_network(study.network, params.L0_nm);
+  StartNetwork start = given ? given->network : make_network(study.network, params.L0_nm);
   {
     // The file as read (before the scaling below), with the reference deflation uses.
     core::Parameters p = params;
     p.reference = core::Reference::per_link;
-    check_input_scale(study.network, start, p);
+    check_input_scale(study.network, start, p, given);
   }
   mesh::Surface sphere = std::move(start.surface);
   sphere.x *= std::sqrt(s.area_um2 * 1e6 / mesh::total_area(sphere.topology, sphere.x));
   if (start.coarse_grain) params = params.coarse_grained(mean_link_length(sphere));
   std::filesystem::create_directories(dir);
-  nlohmann::json header = {{"network", study.network.describe()},
+  nlohmann::json header = {{"network", name},
                            {"vertices", sphere.topology.num_vertices()},
                            {"coarse_grained", start.coarse_grain},
                            {"parameters", studies::to_json(params)},
@@ -552,6 +556,7 @@ nlohmann::json run_deflate(const DeflateStudy& study, const std::string& dir, bo
                            {"final_volume_fraction", ds.final_volume_fraction}};
   header.update(study.network.units_json());
   if (!study.scene.empty()) header["scene"] = study.scene;
+  if (sphere_out) *sphere_out = sphere;
   return run_deflation(sphere, params, study.cases(), ds, dir, header);
 }
 

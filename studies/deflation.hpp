@@ -89,9 +89,13 @@ struct DeflateStudy {
   nlohmann::json to_json() const;  // the resolved settings, for --dry-run
 };
 
-// Builds the network, scales it to the sphere's area, coarse-grains where the rule says, and
-// runs run_deflation into `dir`; returns deflation.json's content. Throws erythro::Error for
-// bad settings or inputs (before any computation).
-nlohmann::json run_deflate(const DeflateStudy& study, const std::string& dir, bool quiet = false);
+// Builds the network (or takes `given`, a sphere in memory), scales it to the sphere's area,
+// coarse-grains where the rule says, and runs run_deflation into `dir`; returns
+// deflation.json's content. Throws erythro::Error for bad settings or inputs (before any
+// computation). studies::interrupted() is polled between Newton iterations: when it turns true,
+// RelaxStopped is thrown (deflation.json then holds the cases done). `sphere`, if set, gets the
+// scaled sphere the cases start from.
+nlohmann::json run_deflate(const DeflateStudy& study, const std::string& dir, bool quiet = false,
+                           const GivenStart* given = nullptr, mesh::Surface* sphere = nullptr);
 
 }  // namespace erythro::studies

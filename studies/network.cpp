@@ -145,10 +145,11 @@ StartNetwork make_network(const NetworkSpec& spec, double L0_nm) {
 }
 
 void check_input_scale(const NetworkSpec& spec, const StartNetwork& start,
-                       const core::Parameters& params) {
-  if (spec.mesh.empty()) return;
-  check_input_scale(start.surface.topology, start.surface.x, start.reference, spec.mesh,
-                    spec.reference_mesh, params, start.coarse_grain, spec.units);
+                       const core::Parameters& params, const GivenStart* given) {
+  if (spec.mesh.empty() && !given) return;  // generated: at the model's scale by construction
+  check_input_scale(start.surface.topology, start.surface.x, start.reference,
+                    given ? given->name : spec.mesh, spec.reference_mesh, params,
+                    start.coarse_grain, spec.units);
 }
 
 }  // namespace erythro::studies

@@ -106,6 +106,13 @@ struct StartNetwork {
   double mean_link_nm = 0;
   bool coarse_grain = false;
 };
+// A study's start network given in memory (the Python module's Mesh or arrays) instead of the
+// spec's file or construction: `name` is what messages and outputs call it. It passes the same
+// scale check as a file.
+struct GivenStart {
+  StartNetwork network;
+  std::string name = "mesh";
+};
 // `L0_nm`: the L0 of the parameters the study runs with, which needs_coarse_graining compares
 // the network's mean link with (unless spec.coarse_grain says).
 StartNetwork make_network(const NetworkSpec& spec, double L0_nm = core::Parameters{}.L0_nm);
@@ -113,6 +120,6 @@ StartNetwork make_network(const NetworkSpec& spec, double L0_nm = core::Paramete
 // study runs with (coarse-grained if start.coarse_grain); nothing for a generated network, which
 // erythro builds at the model's scale.
 void check_input_scale(const NetworkSpec& spec, const StartNetwork& start,
-                       const core::Parameters& params);
+                       const core::Parameters& params, const GivenStart* given = nullptr);
 
 }  // namespace erythro::studies

@@ -127,9 +127,9 @@ nlohmann::json compare_bending_models(const StretchResult& r, const mesh::Surfac
 }
 
 // What a ramp is: a resumed ramp must be the same one (docs/cli.md).
-nlohmann::json fingerprint(const StretchStudy& study, const StartNetwork& start,
-                           const core::Parameters& p) {
-  nlohmann::json f = {{"network", study.network.describe()},
+nlohmann::json fingerprint(const StretchStudy& study, const std::string& name,
+                           const StartNetwork& start, const core::Parameters& p) {
+  nlohmann::json f = {{"network", name},
                       {"reference_mesh", study.network.reference_mesh},
                       {"start", positions_hash(start.surface.x)},
                       {"vertices", start.surface.topology.num_vertices()},
@@ -140,13 +140,14 @@ nlohmann::json fingerprint(const StretchStudy& study, const StartNetwork& start,
   return f;
 }
 
-// tweezers.json and sections.csv of one model's ramp.
-void write_ramp_outputs(const StretchStudy& study, const StartNetwork& start,
-                        const core::Parameters& p, const std::string& model, const RampResult& r,
-                        const std::vector<TweezersPoint>& experiment, const std::string& dir,
-                        bool quiet) {
+// tweezers.json and sections.csv of one model's ramp; returns tweezers.json's content.
+nlohmann::json write_ramp_outputs(const StretchStudy& study, const std::string& name,
+                                  const StartNetwork& start, const core::Parameters& p,
+                                  const std::string& model, const RampResult& r,
+                                  const std::vector<TweezersPoint>& experiment,
+                                  const std::string& dir, bool quiet) {
   nlohmann::json out = {
-      {"network", study.network.describe()},
+      {"network", name},
       {"vertices", start.surface.topology.num_vertices()},
       {"coarse_grained", start.coarse_grain},
       {"parameters", to_json(p)},
@@ -168,15 +169,16 @@ void write_ramp_outputs(const StretchStudy& study, const StartNetwork& start,
     write_atomically(dir + "/sections.csv", [&](std::ostream& os) { os << sec.str(); });
   if (!quiet)
     std::fprintf(stderr, "stretch: wrote %s/tweezers.csv and tweezers.json\n", dir.c_str());
+  return out;
 }
 }  // namespace
 
 StretchResult run_stretch(const StretchStudy& study, const std::string& out, bool resume,
-                          bool quiet) {
+                          bool quiet, const GivenStart* given) {
   const StretchSettings& ss = study.settings;
   check_settings(stretch_settings(), ss, "stretch.");
   core::Parameters params = study.parameters;
-  if (study.network.generated() && !study.reference_chosen)
+  if (!given && study.network.generated() && !study.reference_chosen)
     params.reference = core::Reference::per_link;
   RampSettings rs;
   rs.force_max_pN = ss.force_max_pN;
@@ -188,16 +190,18 @@ StretchResult run_stretch(const StretchStudy& study, const std::string& out, boo
   // Read first: a bad file fails before any computation.
   const std::vector<TweezersPoint> experiment =
       ss.experiment.empty() ? std::vector<TweezersPoint>{} : read_tweezers_csv(ss.experiment);
-  if (!quiet) std::fprintf(stderr, "stretch: %s\n", study.network.describe().c_str());
-  StartNetwork start = make_network(study.network, params.L0_nm);
+  const std::string name = given ? given->name : study.network.describe();
+  if (!quiet) std::fprintf(stderr, "stretch: %s\n", name.c_str());
+  StartNetwork start = given ? given->network : make_network(study.network, params.L0_nm);
   if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
-  check_input_scale(study.network, start, params);
+  check_input_scale(study.network, start, params, given);
   const core::Energy e0(start.surface.topology, params, start.reference);
   if (!e0.evaluate(start.surface.x).feasible)
-    throw Error(study.network.describe() + ": the start is outside the energy's domain: " +
+    throw Error(name + ": the start is outside the energy's domain: " +
                 core::describe_infeasibility(e0, start.surface.x));
 
   StretchResult result;
+  result.start = start.surface;
   result.models = ss.bending_models;
   if (result.models.empty()) result.models = {core::to_string(params.bending)};
   std::filesystem::create_directories(out);
@@ -208,8 +212,9 @@ StretchResult run_stretch(const StretchStudy& study, const std::string& out, boo
     std::filesystem::create_directories(dir);
     rs.label = "stretch " + model + ": ";
     RampResult r = tweezers_ramp(start.surface, start.reference, p, rs, dir, resume,
-                                 fingerprint(study, start, p));
-    write_ramp_outputs(study, start, p, model, r, experiment, dir, quiet);
+                                 fingerprint(study, name, start, p));
+    result.summaries[model] =
+        write_ramp_outputs(study, name, start, p, model, r, experiment, dir, quiet);
     result.converged = result.converged && r.converged;
     result.dirs[model] = dir;
     const bool stopped = r.interrupted;
@@ -223,9 +228,8 @@ StretchResult run_stretch(const StretchStudy& study, const std::string& out, boo
     std::ostringstream sec;
     sec << kSectionsHeader;
     result.comparison = compare_bending_models(result, start.surface, sec, !quiet);
-    const nlohmann::json j = {{"models", result.models},
-                              {"network", study.network.describe()},
-                              {"comparison", result.comparison}};
+    const nlohmann::json j = {
+        {"models", result.models}, {"network", name}, {"comparison", result.comparison}};
     write_atomically(out + "/bending_comparison.json",
                      [&](std::ostream& os) { os << j.dump(2) << '\n'; });
     write_atomically(out + "/sections.csv", [&](std::ostream& os) { os << sec.str(); });

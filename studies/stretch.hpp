@@ -45,12 +45,14 @@ struct StretchStudy {
 };
 
 struct StretchResult {
-  std::vector<std::string> models;          // the bending models run, in order
-  std::map<std::string, RampResult> ramps;  // by model (those done)
-  std::map<std::string, std::string> dirs;  // where each model's outputs went
-  nlohmann::json comparison;                // Fig. 7 (two models), else null
-  bool converged = true;                    // every step of every ramp
-  bool interrupted = false;                 // SIGINT or SIGTERM stopped a ramp
+  mesh::Surface start;                              // the start network (unloaded)
+  std::vector<std::string> models;                  // the bending models run, in order
+  std::map<std::string, RampResult> ramps;          // by model (those done)
+  std::map<std::string, nlohmann::json> summaries;  // tweezers.json of each model
+  std::map<std::string, std::string> dirs;          // where each model's outputs went
+  nlohmann::json comparison;                        // Fig. 7 (two models), else null
+  bool converged = true;                            // every step of every ramp
+  bool interrupted = false;                         // SIGINT or SIGTERM stopped a ramp
 };
 
 // Runs the ramp for each bending model into `out` (one subdirectory per model when there are
@@ -58,7 +60,9 @@ struct StretchResult {
 // experiment.csv when there is an experiment, and for two models bending_comparison.json and
 // out/sections.csv. `resume` continues each model's checkpoint. Progress lines on stderr unless
 // `quiet`. Throws erythro::Error for bad settings or inputs (before any computation).
+// `given`: the start in memory instead of study.network's (which then names only its units and
+// reference mesh).
 StretchResult run_stretch(const StretchStudy& study, const std::string& out, bool resume = false,
-                          bool quiet = false);
+                          bool quiet = false, const GivenStart* given = nullptr);
 
 }  // namespace erythro::studies

@@ -13,7 +13,6 @@
 #include "inputs.hpp"
 #include "mesh/error.hpp"
 #include "mesh/io.hpp"
-#include "studies/checkpoint.hpp"
 #include "studies/deflation.hpp"
 #include "studies/experiment.hpp"
 #include "studies/interrupt.hpp"
@@ -114,21 +113,6 @@ Start start_network(const py::dict& options, const studies::Scene& scene,
   return s;
 }
 
-// The scale check of a start read from a file or given as a Mesh (generated ones fit).
-void check_start_scale(const Start& s, const core::Parameters& params) {
-  if (!s.from_file_or_mesh) return;
-  const mesh::Surface& net = s.network.surface;
-  studies::check_input_scale(net.topology, net.x, s.network.reference, s.source,
-                             s.spec.reference_mesh, params, s.network.coarse_grain, s.spec.units);
-}
-
-void require_feasible_start(const Start& s, const core::Parameters& params) {
-  const core::Energy e0(s.network.surface.topology, params, s.network.reference);
-  if (!e0.evaluate(s.network.surface.x).feasible)
-    throw Error(s.source + ": the start is outside the energy's domain: " +
-                core::describe_infeasibility(e0, s.network.surface.x));
-}
-
 studies::Scene read_scene(const py::dict& options, const char* study) {
   const auto path = as_path(options["scene"]);
   if (!options["scene"].is_none() && !path) throw Error("scene: expected a path");
@@ -224,86 +208,48 @@ py::dict curve_arrays(const std::vector<studies::TweezersPoint>& curve) {
 py::dict tweezers_study(const py::dict& options, const py::dict& kw) {
   const studies::Scene scene = read_scene(options, "stretch");
   const StudyOptions o(options, scene, "stretch");
-  const studies::StretchSettings st =
-      study_settings(studies::stretch_settings(), scene, "stretch", options);
-  studies::RampSettings rs;
-  rs.force_max_pN = st.force_max_pN;
-  rs.steps = st.steps;
-  rs.snapshots_pN = st.snapshots_pN;
-  const std::string& solver = st.solver;
-  const studies::Stopping stop_rule = stopping(o);
-  const std::string& experiment_file = st.experiment;
+  studies::StretchStudy study;
+  study.settings = study_settings(studies::stretch_settings(), scene, "stretch", options);
+  study.settings.plot = false;  // figures are the caller's (examples/fig8.py)
   // One ramp per call: a scene's list of bending models (Fig. 7) is a loop for the caller.
-  const std::vector<std::string>& models = st.bending_models;
+  std::vector<std::string>& models = study.settings.bending_models;
   if (models.size() > 1)
     throw Error(scene.where("stretch.bending_models", "bending_models") +
                 ": erythro.tweezers_ramp runs one bending model; call it once per model with "
                 "bending=...");
   ParameterOverrides given = merge_overrides(options["parameters"], kw);
   if (models.size() == 1 && !given.count("bending")) given["bending"] = models.front();
-  core::Parameters params = resolve_parameters(scene, given, "tweezers");
-  const bool reference_chosen =
+  models.clear();
+  study.parameters = resolve_parameters(scene, given, "tweezers");
+  study.reference_chosen =
       given.count("reference") || scene.string("parameters.reference").has_value();
-  Start start = start_network(options, scene, {}, params.L0_nm);
+  study.stopping = stopping(o);
+  study.scene = scene.path();
+  Start start = start_network(options, scene, {}, study.parameters.L0_nm);
+  study.network = start.spec;
   scene.check_known();
-  // A generated network is stress-free where it starts (the liquefied network's state) unless
-  // the reference is chosen explicitly, as in `erythro stretch`.
-  if (!start.from_file_or_mesh && start.spec.generated() && !reference_chosen)
-    params.reference = core::Reference::per_link;
-  if (start.network.coarse_grain) params = params.coarse_grained(start.network.mean_link_nm);
-  if (start.from_file_or_mesh)
-    check_start_scale(start, params);
-  else
-    studies::check_input_scale(start.spec, start.network, params);
-  rs.relax.solver = studies::solver_from_string(solver);
-  stop_rule.apply_to(rs.relax);
-  rs.progress = option<bool>(options, "progress");
-  const std::vector<studies::TweezersPoint> experiment =
-      experiment_file.empty() ? std::vector<studies::TweezersPoint>{}
-                              : studies::read_tweezers_csv(experiment_file);
-  require_feasible_start(start, params);
-
+  const studies::GivenStart in_memory{start.network, start.source};
   const OutputDir dir(optional_option<std::string>(options, "out"));
-  const mesh::Surface& net = start.network.surface;
-  const nlohmann::json fingerprint = {{"network", start.source},
-                                      {"reference_mesh", start.spec.reference_mesh},
-                                      {"start", studies::positions_hash(net.x)},
-                                      {"vertices", net.topology.num_vertices()},
-                                      {"parameters", studies::to_json(params)},
-                                      {"force_max_pN", rs.force_max_pN},
-                                      {"steps", rs.steps},
-                                      {"snapshots_pN", rs.snapshots_pN},
-                                      {"solver", solver},
-                                      {"stopping", stop_rule.to_json()},
-                                      {"mesh_input", start.spec.units_json()}};
-  studies::RampResult r;
+  studies::StretchResult r;
   {
     py::gil_scoped_release release;
     const InterruptScope interrupts;
-    r = studies::tweezers_ramp(net, start.network.reference, params, rs, dir.path(),
-                               option<bool>(options, "resume"), fingerprint);
+    r = studies::run_stretch(study, dir.path(), option<bool>(options, "resume"),
+                             !option<bool>(options, "progress"),
+                             start.from_file_or_mesh ? &in_memory : nullptr);
   }
   if (r.interrupted) raise_keyboard_interrupt("erythro.tweezers_ramp: interrupted");
-  nlohmann::json j = {{"network", start.source},
-                      {"vertices", net.topology.num_vertices()},
-                      {"coarse_grained", start.network.coarse_grain},
-                      {"parameters", studies::to_json(params)},
-                      {"loaded_vertices_per_end", core::tweezers_loads(net.x, 1.0).size() / 2},
-                      {"converged", r.converged},
-                      {"resumed_steps", r.resumed_steps},
-                      {"steps", r.steps}};
-  j.update(start.spec.units_json());
-  if (!scene.empty()) j["scene"] = scene.path();
-  if (!experiment.empty())
-    j["experiment"] = studies::compare_with_experiment(r.curve, experiment, experiment_file,
-                                                       dir.path(), rs.progress);
+  const std::string& model = r.models.front();
+  const studies::RampResult& ramp = r.ramps.at(model);
+  nlohmann::json j = r.summaries.at(model);
+  j["converged"] = ramp.converged;
   py::dict out = to_python(j);
-  out["curve"] = curve_arrays(r.curve);
+  out["curve"] = curve_arrays(ramp.curve);
   py::dict snapshots;
-  for (const auto& [F, x] : r.snapshots) snapshots[py::float_(F)] = from_points(x);
+  for (const auto& [F, x] : ramp.snapshots) snapshots[py::float_(F)] = from_points(x);
   out["snapshots"] = snapshots;
-  out["start"] = py::cast(net);
-  out["triangles"] = from_triangles(net.topology.triangles());
+  out["start"] = py::cast(r.start);
+  out["triangles"] = from_triangles(r.start.topology.triangles());
   return out;
 }
 
@@ -312,60 +258,27 @@ py::dict deflation_study(const py::dict& options, const py::dict& kw) {
   const StudyOptions o(options, scene, "deflate");
   studies::DeflateStudy study;
   study.settings = study_settings(studies::deflate_settings(), scene, "deflate", options);
-  const studies::DeflateSettings& st = study.settings;
-  studies::DeflationSettings ds;
-  ds.final_volume_fraction = st.final_volume_fraction;
-  ds.steps = st.steps;
-  ds.start_perturbation_nm = st.start_perturbation_nm;
-  ds.mode_perturbation_nm = st.mode_perturbation_nm;
-  ds.eigenvalues = st.eigenvalues;
-  ds.stability = st.stability;
-  ds.critical_bisections = st.critical_bisections;
-  ds.final_residual_pN = st.final_residual_pN;
-  const studies::Stopping stop_rule = stopping(o);
-  core::Parameters params =
+  study.settings.plot = false;
+  study.stopping = stopping(o);
+  study.parameters =
       resolve_parameters(scene, merge_overrides(options["parameters"], kw), "deflation");
+  study.scene = scene.path();
   studies::NetworkSpec defaults;
   defaults.shape = "sphere";
-  Start start = start_network(options, scene, defaults, params.L0_nm);
+  Start start = start_network(options, scene, defaults, study.parameters.L0_nm);
+  study.network = start.spec;
   scene.check_known();
-  if (start.spec.shape != "sphere") throw Error("shape: deflation starts from the sphere");
-  ds.seed = start.spec.seed;
-  {
-    core::Parameters p = params;  // the reference deflation uses
-    p.reference = core::Reference::per_link;
-    if (start.from_file_or_mesh)
-      check_start_scale(start, p);
-    else
-      studies::check_input_scale(start.spec, start.network, p);
-  }
-  // The paper's sphere: area 134.1 um^2 (pi D0^2); the network is scaled to it exactly.
-  mesh::Surface sphere = std::move(start.network.surface);
-  sphere.x *= std::sqrt(st.area_um2 * 1e6 / mesh::total_area(sphere.topology, sphere.x));
-  if (start.network.coarse_grain) params = params.coarse_grained(studies::mean_link_length(sphere));
-  ds.relax.solver = studies::solver_from_string(st.solver);
-  stop_rule.apply_to(ds.relax);
-  ds.relax.stop = studies::interrupted;
-  ds.progress = option<bool>(options, "progress");
-  const std::vector<studies::DeflationCase> cases = study.cases();
-  nlohmann::json header = {{"network", start.source},
-                           {"vertices", sphere.topology.num_vertices()},
-                           {"coarse_grained", start.network.coarse_grain},
-                           {"parameters", studies::to_json(params)},
-                           {"steps", ds.steps},
-                           {"stopping", stop_rule.to_json()},
-                           {"final_volume_fraction", ds.final_volume_fraction}};
-  header.update(start.spec.units_json());
-  if (!scene.empty()) header["scene"] = scene.path();
-
+  const studies::GivenStart in_memory{start.network, start.source};
   const OutputDir dir(optional_option<std::string>(options, "out"));
   nlohmann::json j;
+  mesh::Surface sphere;
   bool stopped = false;
   {
     py::gil_scoped_release release;
     const InterruptScope interrupts;
     try {
-      j = studies::run_deflation(sphere, params, cases, ds, dir.path(), header);
+      j = studies::run_deflate(study, dir.path(), !option<bool>(options, "progress"),
+                               start.from_file_or_mesh ? &in_memory : nullptr, &sphere);
     } catch (const studies::RelaxStopped&) {
       stopped = true;
     }

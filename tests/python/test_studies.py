@@ -107,3 +107,23 @@ def test_ctrl_c_stops_a_deflation():
                           stability=False)
     timer.join()
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_a_ramp_of_the_program_resumes_in_python(program, tmp_path):
+    """One call path: the program and the module run studies::run_stretch, so a ramp the
+    program checkpointed is the same ramp to Python (same fingerprint), taken from the
+    checkpoint step for step, and its numbers are the program's."""
+    import csv
+    import subprocess
+
+    if program is None:
+        pytest.skip("the erythro program is not built")
+    subprocess.run([program, "stretch", "--level", "3", "--vertices", "500", "--seed", "1",
+                    "--force-max", "100", "--steps", "2", "--out", str(tmp_path), "--no-plot",
+                    "--quiet"], check=True)
+    r = erythro.tweezers_ramp(force_max_pN=100, steps=2, out=tmp_path, resume=True, **SMALL)
+    assert r["resumed_steps"] == 3
+    with open(tmp_path / "tweezers.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [float(row["axial_um"]) for row in rows] == pytest.approx(
+        list(r["curve"]["axial_um"]), rel=1e-9)  # the CSV has 10 digits
