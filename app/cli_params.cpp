@@ -186,6 +186,23 @@ core::Parameters ParameterFlags::resolve(const Scene& scene) const {
   return resolve_parameters(scene, given, default_preset_, network_);
 }
 
+void StudyFlags::add_to(CLI::App& app, const std::string& study, const std::string& example) {
+  study_ = study;
+  app.add_option("--out", out, "output directory")->required();
+  app.add_option(
+      "--scene", scene_file,
+      "scene file (TOML, study = \"" + study + "\", e.g. " + example + "); flags override it");
+  app.add_flag("--dry-run", dry_run,
+               "check the scene and flags, print the resolved settings as JSON, run nothing");
+  app.add_flag("--quiet", quiet, "no progress lines on stderr");
+}
+
+Scene StudyFlags::scene() const {
+  Scene scene = scene_file.empty() ? Scene() : Scene::read(scene_file);
+  scene.expect_study(study_);
+  return scene;
+}
+
 CLI::Validator positive(const std::string& what) {
   return CLI::Validator(
       [what](std::string& text) -> std::string {

@@ -96,6 +96,19 @@ class StoppingFlags {
   std::map<std::string, CLI::Option*> options_;
 };
 
+// The options every scene-driven study command has: --out DIR (required), --scene FILE
+// (`example`: a shipped scene, for the help), --dry-run and --quiet.
+struct StudyFlags {
+  std::string out, scene_file;
+  bool dry_run = false, quiet = false;
+  void add_to(CLI::App& app, const std::string& study, const std::string& example);
+  // The scene (none without --scene), checked to be the study's.
+  Scene scene() const;
+
+ private:
+  std::string study_;
+};
+
 // A CLI11 check that a number is finite and > 0, with a readable message ("out of range: must
 // be positive (<what>)"); CLI11's own PositiveNumber prints the largest double.
 CLI::Validator positive(const std::string& what);

@@ -39,8 +39,7 @@ bool print_cases(const nlohmann::json& out) {
 
 Action add_deflate_command(CLI::App& app) {
   struct Options {
-    std::string out, scene;
-    bool quiet = false, dry_run = false;
+    StudyFlags study;
     NetworkFlags network;
     ParameterFlags flags{"deflation"};
     StoppingFlags stopping;
@@ -51,18 +50,13 @@ Action add_deflate_command(CLI::App& app) {
       "deflate",
       "Volume deflation (paper Fig. 5, Eqs. 16-17): a spherical network deflated at fixed area "
       "to 65% of its volume, per bending constant; writes DIR/deflation.json");
-  cmd->add_option("--out", o->out, "output directory")->required();
-  cmd->add_option("--scene", o->scene, "scene file (TOML, e.g. studies/scenes/fig5.toml)");
+  o->study.add_to(*cmd, "deflate", "studies/scenes/fig5.toml");
   o->network.add_to(*cmd, NetworkFlags::Input::option);
   o->settings.add_to(*cmd);
   o->stopping.add_to(*cmd);
-  cmd->add_flag("--dry-run", o->dry_run,
-                "check the scene and flags, print the resolved settings as JSON, run nothing");
-  cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
   o->flags.add_to(*cmd);
   return [o] {
-    const Scene scene = o->scene.empty() ? Scene() : Scene::read(o->scene);
-    scene.expect_study("deflate");
+    const Scene scene = o->study.scene();
     DeflateStudy study;
     NetworkSpec defaults;
     defaults.shape = "sphere";
@@ -76,7 +70,7 @@ Action add_deflate_command(CLI::App& app) {
     study.parameters = o->flags.resolve(scene);
     study.scene = scene.path();
     scene.check_known();
-    if (o->dry_run) {
+    if (o->study.dry_run) {
       std::printf("%s\n", study.to_json().dump(2).c_str());
       return 0;
     }
@@ -85,15 +79,15 @@ Action add_deflate_command(CLI::App& app) {
     catch_interrupts();
     nlohmann::json out;
     try {
-      out = run_deflate(study, o->out, o->quiet);
+      out = run_deflate(study, o->study.out, o->study.quiet);
     } catch (const RelaxStopped&) {
       std::fprintf(stderr, "deflate: interrupted; %s/deflation.json holds the cases done\n",
-                   o->out.c_str());
+                   o->study.out.c_str());
       return 130;
     }
     const bool all_found = print_cases(out);
-    std::printf("wrote %s/deflation.json\n", o->out.c_str());
-    if (study.settings.plot) plot_figures("deflation", o->out);
+    std::printf("wrote %s/deflation.json\n", o->study.out.c_str());
+    if (study.settings.plot) plot_figures("deflation", o->study.out);
     return all_found ? 0 : 4;
   };
 }

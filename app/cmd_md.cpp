@@ -22,10 +22,11 @@ namespace erythro::app {
 
 Action add_md_command(CLI::App& app) {
   struct Options {
-    std::string out, scene, relax = "unloaded";
+    StudyFlags study;
+    std::string relax = "unloaded";
     double force = 0, residual = 1e-4;
     MdRunSettings run;
-    bool resume = false, quiet = false, no_plot = false, dry_run = false;
+    bool resume = false, no_plot = false;
     std::map<std::string, CLI::Option*> opt;
     NetworkFlags network;
     ParameterFlags flags;
@@ -36,8 +37,7 @@ Action add_md_command(CLI::App& app) {
       "Thermal CGMD (paper Eq. 13): Gear predictor-corrector with a Berendsen thermostat, "
       "optionally under the tweezers load; writes DIR/md.csv, md.json, final.ply");
   o->network.add_to(*cmd);
-  cmd->add_option("--out", o->out, "output directory")->required();
-  cmd->add_option("--scene", o->scene, "scene file (TOML, study = \"md\"); flags override it");
+  o->study.add_to(*cmd, "md", "studies/scenes/md.toml");
   auto& opt = o->opt;
   auto& c = o->run.cgmd;
   opt["steps"] = cmd->add_option("--steps", o->run.steps, "total time steps [10000]")
@@ -88,14 +88,10 @@ Action add_md_command(CLI::App& app) {
   cmd->add_flag("--resume", o->resume,
                 "continue from DIR/md.checkpoint if it exists (same settings; --steps may grow)");
   cmd->add_flag("--no-plot", o->no_plot, "no PNG figure");
-  cmd->add_flag("--dry-run", o->dry_run,
-                "check the scene and flags, print the resolved settings as JSON, run nothing");
-  cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
   o->flags.add_to(*cmd);
   return [o] {
     auto given = [&](const char* name) { return o->opt.at(name)->count() > 0; };
-    const Scene scene = o->scene.empty() ? Scene() : Scene::read(o->scene);
-    scene.expect_study("md");
+    const Scene scene = o->study.scene();
     const NetworkSpec spec = o->network.resolve(scene);
     MdRunSettings run;
     minimizers::CgmdSettings& c = run.cgmd;
@@ -151,7 +147,7 @@ Action add_md_command(CLI::App& app) {
         o->flags.given("--reference") || scene.string("parameters.reference").has_value();
     scene.check_known();
     if (spec.generated() && !reference_chosen) params.reference = core::Reference::per_link;
-    run.progress = !o->quiet;
+    run.progress = !o->study.quiet;
     // What the run is: a resumed run must match it (the step count may differ).
     nlohmann::json fingerprint = {
         {"network", spec.describe()},
@@ -169,7 +165,7 @@ Action add_md_command(CLI::App& app) {
         {"velocity_seed", c.seed},
         {"sample_every", run.sample_every}};
     fingerprint.update(spec.units_json());
-    if (o->dry_run) {
+    if (o->study.dry_run) {
       nlohmann::json j = fingerprint;
       j["study"] = "md";
       j["steps"] = run.steps;
@@ -178,7 +174,7 @@ Action add_md_command(CLI::App& app) {
       std::printf("%s\n", j.dump(2).c_str());
       return 0;
     }
-    if (!o->quiet) std::fprintf(stderr, "md: %s\n", spec.describe().c_str());
+    if (!o->study.quiet) std::fprintf(stderr, "md: %s\n", spec.describe().c_str());
     StartNetwork start = make_network(spec, params.L0_nm);
     if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
     check_input_scale(spec, start, params);
@@ -190,7 +186,7 @@ Action add_md_command(CLI::App& app) {
     if (!energy.evaluate(start.surface.x).feasible)
       throw Error(spec.describe() + ": the start is outside the energy's domain: " +
                   core::describe_infeasibility(energy, start.surface.x));
-    std::filesystem::create_directories(o->out);
+    std::filesystem::create_directories(o->study.out);
     // Relaxed on a resume too (deterministic, so the same start): a free cell's samples are
     // turned back onto it (studies/md.hpp).
     nlohmann::json relax_json;
@@ -201,22 +197,23 @@ Action add_md_command(CLI::App& app) {
       const minimizers::Report r =
           relax(relax_mode == "loaded" ? energy : unloaded, start.surface.x, rs);
       relax_json = report_json(r);
-      if (!o->quiet)
+      if (!o->study.quiet)
         std::fprintf(stderr, "md: Newton relaxation (%s): %s, %d iterations, %.1f s\n",
                      relax_mode.c_str(), r.message.c_str(), r.iterations, r.wall_s);
       if (!minimizers::converged(r))
         throw Error("md: the Newton relaxation of the start did not converge: " + r.message);
     }
-    const MdResult res = run_md(energy, start.surface, run, o->out, o->resume, fingerprint);
+    const MdResult res = run_md(energy, start.surface, run, o->study.out, o->resume, fingerprint);
     nlohmann::json summary = res.summary;
     summary["vertices"] = start.surface.topology.num_vertices();
     summary["coarse_grained"] = start.coarse_grain;
     if (!relax_json.is_null()) summary["relaxation"] = relax_json;
     if (!scene.empty()) summary["scene"] = scene.path();
-    write_atomically(o->out + "/md.json", [&](std::ostream& os) { os << summary.dump(2) << '\n'; });
-    if (plot) plot_figures("md", o->out);
+    write_atomically(o->study.out + "/md.json",
+                     [&](std::ostream& os) { os << summary.dump(2) << '\n'; });
+    if (plot) plot_figures("md", o->study.out);
     const auto& avg = summary["averages"];
-    if (!o->quiet) {
+    if (!o->study.quiet) {
       std::fprintf(stderr, "md: %lld steps of %.4g ns, %.1f s (%.0f steps/s); <T> = %.2f +- %.2f K",
                    static_cast<long long>(summary["steps"].get<int64_t>()),
                    summary["dt_ns"].get<double>(), summary["wall_s"].get<double>(),
@@ -228,7 +225,7 @@ Action add_md_command(CLI::App& app) {
                      avg["transverse_um"]["mean"].get<double>(),
                      avg["transverse_um"]["error"].get<double>());
       std::fprintf(stderr, "\nmd: wrote %s/md.csv, md.json, final.ply, md.checkpoint\n",
-                   o->out.c_str());
+                   o->study.out.c_str());
     }
     if (res.interrupted) {
       std::fprintf(stderr, "md: interrupted at step %lld; --resume continues it\n",
@@ -248,10 +245,10 @@ Action add_md_command(CLI::App& app) {
 // thermal runs take minutes.
 Action add_md_check_command(CLI::App& app) {
   struct Options {
-    std::string out, scene;
+    StudyFlags study;
     std::vector<double> forces;
     int64_t thermal_steps = 0;
-    bool quiet = false, no_plot = false, dry_run = false;
+    bool no_plot = false;
     std::map<std::string, CLI::Option*> opt;
     NetworkFlags network;
     ParameterFlags flags;
@@ -263,9 +260,7 @@ Action add_md_check_command(CLI::App& app) {
       "against the Newton minimum, thermal averages at 300 K against the quasi-static "
       "diameters; writes DIR/md_check.csv, md_check.json, md_check.png");
   o->network.add_to(*cmd);
-  cmd->add_option("--out", o->out, "output directory")->required();
-  cmd->add_option("--scene", o->scene,
-                  "scene file (TOML, study = \"md-check\", e.g. studies/scenes/md_check.toml)");
+  o->study.add_to(*cmd, "md-check", "studies/scenes/md_check.toml");
   o->opt["forces"] =
       cmd->add_option("--forces", o->forces, "total forces (pN), comma-separated [0,50,100,200]")
           ->delimiter(',');
@@ -273,13 +268,9 @@ Action add_md_check_command(CLI::App& app) {
       cmd->add_option("--thermal-steps", o->thermal_steps, "steps of each 300 K run [200000]")
           ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   cmd->add_flag("--no-plot", o->no_plot, "no PNG figure");
-  cmd->add_flag("--dry-run", o->dry_run,
-                "check the scene and flags, print the resolved settings as JSON, run nothing");
-  cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
   o->flags.add_to(*cmd);
   return [o] {
-    const Scene scene = o->scene.empty() ? Scene() : Scene::read(o->scene);
-    scene.expect_study("md-check");
+    const Scene scene = o->study.scene();
     NetworkSpec defaults;
     defaults.level = 4;
     defaults.vertices = 1793;
@@ -341,7 +332,7 @@ Action add_md_check_command(CLI::App& app) {
         o->flags.given("--reference") || scene.string("parameters.reference").has_value();
     scene.check_known();
     if (spec.generated() && !reference_chosen) params.reference = core::Reference::per_link;
-    s.progress = !o->quiet;
+    s.progress = !o->study.quiet;
     nlohmann::json settings = {{"network", spec.describe()},
                                {"parameters", to_json(params)},
                                {"forces_pN", s.forces_pN},
@@ -360,23 +351,25 @@ Action add_md_check_command(CLI::App& app) {
                                {"dt_ns", c.dt_ns},
                                {"velocity_seed", c.seed}};
     settings.update(spec.units_json());
-    if (o->dry_run) {
+    if (o->study.dry_run) {
       settings["study"] = "md-check";
       std::printf("%s\n", settings.dump(2).c_str());
       return 0;
     }
-    if (!o->quiet) std::fprintf(stderr, "md-check: %s\n", spec.describe().c_str());
+    if (!o->study.quiet) std::fprintf(stderr, "md-check: %s\n", spec.describe().c_str());
     StartNetwork start = make_network(spec, params.L0_nm);
     if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
     check_input_scale(spec, start, params);
-    nlohmann::json j = md_check(start.surface, start.reference, params, s, o->out);
+    nlohmann::json j = md_check(start.surface, start.reference, params, s, o->study.out);
     j["settings"] = settings;
     j["coarse_grained"] = start.coarse_grain;
     if (!scene.empty()) j["scene"] = scene.path();
-    write_atomically(o->out + "/md_check.json", [&](std::ostream& os) { os << j.dump(2) << '\n'; });
-    if (!o->quiet)
-      std::fprintf(stderr, "md-check: wrote %s/md_check.csv and md_check.json\n", o->out.c_str());
-    if (plot) plot_figures("md-check", o->out);
+    write_atomically(o->study.out + "/md_check.json",
+                     [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+    if (!o->study.quiet)
+      std::fprintf(stderr, "md-check: wrote %s/md_check.csv and md_check.json\n",
+                   o->study.out.c_str());
+    if (plot) plot_figures("md-check", o->study.out);
     return 0;
   };
 }

@@ -33,8 +33,8 @@ void report_interruption(const StretchResult& r, const StretchStudy& study) {
 
 Action add_stretch_command(CLI::App& app) {
   struct Options {
-    std::string out, scene;
-    bool quiet = false, dry_run = false, resume = false;
+    StudyFlags study;
+    bool resume = false;
     NetworkFlags network;
     ParameterFlags flags;
     StoppingFlags stopping;
@@ -46,21 +46,15 @@ Action add_stretch_command(CLI::App& app) {
       "Optical-tweezers force ramp (paper Figs. 6-8): quasi-static equilibrium at each load "
       "step; writes DIR/tweezers.csv, tweezers.json and tweezers.png");
   o->network.add_to(*cmd);
-  cmd->add_option("--out", o->out, "output directory")->required();
-  cmd->add_option("--scene", o->scene,
-                  "scene file (TOML, e.g. studies/scenes/fig8.toml); flags override it");
+  o->study.add_to(*cmd, "stretch", "studies/scenes/fig8.toml");
   o->settings.add_to(*cmd);
   o->stopping.add_to(*cmd);
   cmd->add_flag("--resume", o->resume,
                 "continue an interrupted ramp from DIR/tweezers.checkpoint if it exists (same "
                 "settings)");
-  cmd->add_flag("--dry-run", o->dry_run,
-                "check the scene and flags, print the resolved settings as JSON, run nothing");
-  cmd->add_flag("--quiet", o->quiet, "no progress lines on stderr");
   o->flags.add_to(*cmd);
   return [o] {
-    const Scene scene = o->scene.empty() ? Scene() : Scene::read(o->scene);
-    scene.expect_study("stretch");
+    const Scene scene = o->study.scene();
     StretchStudy study;
     study.network = o->network.resolve(scene);
     read_settings(stretch_settings(), scene, "stretch", study.settings);
@@ -71,21 +65,21 @@ Action add_stretch_command(CLI::App& app) {
         o->flags.given("--reference") || scene.string("parameters.reference").has_value();
     study.scene = scene.path();
     scene.check_known();  // every key of the scene is one of the above
-    if (o->dry_run) {
+    if (o->study.dry_run) {
       std::printf("%s\n", study.to_json().dump(2).c_str());
       return 0;
     }
     // SIGINT and SIGTERM stop the ramp after the step (or Newton iteration) under way, with the
     // outputs and checkpoint of the steps done.
     catch_interrupts();
-    const StretchResult r = run_stretch(study, o->out, o->resume, o->quiet);
+    const StretchResult r = run_stretch(study, o->study.out, o->resume, o->study.quiet);
     if (r.interrupted) {
       report_interruption(r, study);
       return 130;
     }
     if (study.settings.plot) {
       for (const auto& [model, dir] : r.dirs) plot_figures("tweezers", dir);
-      if (r.models.size() > 1) plot_figures("sections", o->out);
+      if (r.models.size() > 1) plot_figures("sections", o->study.out);
     }
     return r.converged ? 0 : 4;
   };

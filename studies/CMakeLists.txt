@@ -3,6 +3,7 @@ add_library(erythro_studies
   checkpoint.cpp
   deflation.cpp
   experiment.cpp
+  fig4.cpp
   generate.cpp
   interrupt.cpp
   md.cpp

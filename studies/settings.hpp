@@ -6,6 +6,7 @@
 // (settings_markdown, checked by a test). A new setting is one entry.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -28,8 +29,9 @@ namespace erythro::studies {
 
 template <class S>
 struct Setting {
-  using Member = std::variant<double S::*, int S::*, bool S::*, std::string S::*,
-                              std::vector<double> S::*, std::vector<std::string> S::*>;
+  using Member =
+      std::variant<double S::*, int S::*, int64_t S::*, uint64_t S::*, bool S::*, std::string S::*,
+                   std::vector<double> S::*, std::vector<std::string> S::*>;
   const char* key;   // in the study's scene table: [stretch] force_max_pN
   const char* flag;  // --force-max
   Member member;
@@ -89,7 +91,7 @@ void check_settings(const std::vector<Setting<S>>& table, const S& s, const std:
     std::visit(
         [&](auto m) {
           using T = std::decay_t<decltype(s.*m)>;
-          if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>)
+          if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
             detail::check_number(e, static_cast<double>(s.*m), where);
           if constexpr (std::is_same_v<T, std::vector<double>>)
             for (double v : s.*m) detail::check_number(e, v, where);
@@ -114,10 +116,12 @@ void read_settings(const std::vector<Setting<S>>& table, const Scene& scene,
           using T = std::decay_t<decltype(s.*m)>;
           if constexpr (std::is_same_v<T, double>) {
             if (auto v = scene.number(key)) s.*m = *v, found = true;
-          } else if constexpr (std::is_same_v<T, int>) {
+          } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
             if (auto v = scene.integer(key)) {
               detail::check_number(e, static_cast<double>(*v), at());  // before the cast
-              s.*m = static_cast<int>(*v), found = true;
+              if constexpr (std::is_unsigned_v<T>)
+                if (*v < 0) throw Error(at() + e.key + " must be >= 0, not " + std::to_string(*v));
+              s.*m = static_cast<T>(*v), found = true;
             }
           } else if constexpr (std::is_same_v<T, bool>) {
             if (auto v = scene.boolean(key)) s.*m = *v, found = true;

@@ -10,6 +10,7 @@
 
 #include "mesh/error.hpp"
 #include "studies/deflation.hpp"
+#include "studies/fig4.hpp"
 #include "studies/parameter_settings.hpp"
 #include "studies/relax_study.hpp"
 #include "studies/scene.hpp"
@@ -101,6 +102,7 @@ TEST(StudySettings, DocsTablesAreTheTables) {
   expect_docs_table("stretch settings", settings_markdown(stretch_settings(), "stretch"));
   expect_docs_table("deflate settings", settings_markdown(deflate_settings(), "deflate"));
   expect_docs_table("relax settings", settings_markdown(relax_run_settings(), ""));
+  expect_docs_table("fig4 settings", settings_markdown(fig4_settings(), ""));
 }
 
 // The table's reader: scene keys checked against their ranges and choices at their line.
