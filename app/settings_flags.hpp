@@ -20,6 +20,8 @@ class SettingFlags {
     for (const studies::Setting<S>& e : table_) {
       std::string help = e.help;
       if (*e.unit) help += std::string(" (") + e.unit + ")";
+      if (!std::holds_alternative<bool S::*>(e.member))  // a flag's default is its absence
+        help += " [" + studies::value_text(e, S()) + "]";
       CLI::Option* o = std::visit(
           [&](auto m) -> CLI::Option* {
             using T = std::decay_t<decltype(given_.*m)>;

@@ -149,6 +149,19 @@ nlohmann::json settings_json(const std::vector<Setting<S>>& table, const S& s,
   return j;
 }
 
+// An entry's value in `s` as --help and docs show it: "200", "69, 200", "newton", "none".
+template <class S>
+std::string value_text(const Setting<S>& e, const S& s) {
+  nlohmann::json d;
+  std::visit([&](auto m) { d = s.*m; }, e.member);
+  std::string text;
+  for (const nlohmann::json& v : d.is_array() ? d : nlohmann::json::array({d}))
+    text += (text.empty() ? "" : ", ") + (v.is_string()   ? v.get<std::string>()
+                                          : v.is_number() ? detail::shown(v.get<double>())
+                                                          : v.dump());
+  return text.empty() ? "none" : text;
+}
+
 // The table of a study's keys for docs/cli.md: flag, scene key (study.key; `study` empty: a
 // study without a scene table, the key alone), meaning, unit, range, default.
 template <class S>
@@ -160,14 +173,7 @@ std::string settings_markdown(const std::vector<Setting<S>>& table, const std::s
   for (const Setting<S>& e : table) {
     std::string range = detail::range_text(e);
     for (const std::string& c : e.choices) range += (range.empty() ? "" : ", ") + ("`" + c + "`");
-    nlohmann::json d;
-    std::visit([&](auto m) { d = defaults.*m; }, e.member);
-    std::string dflt;
-    for (const nlohmann::json& v : d.is_array() ? d : nlohmann::json::array({d}))
-      dflt += (dflt.empty() ? "" : ", ") + (v.is_string()   ? v.get<std::string>()
-                                            : v.is_number() ? detail::shown(v.get<double>())
-                                                            : v.dump());
-    if (dflt.empty()) dflt = "none";
+    const std::string dflt = value_text(e, defaults);
     os << "| `" << e.flag << "` | `" << (study.empty() ? "" : study + ".") << e.key << "` | "
        << e.help << " | " << (*e.unit ? e.unit : "-") << " | " << (range.empty() ? "-" : range)
        << " | " << dflt << " |\n";

@@ -56,7 +56,7 @@ const std::vector<Setting<StretchSettings>>& stretch_settings() {
            .member = &S::bending_models,
            .unit = "",
            .help = "run the ramp once per bending model and compare them at the snapshot forces "
-                   "(paper Fig. 7) [the parameters' bending]",
+                   "(paper Fig. 7; none: the parameters' bending)",
            .choices = {"eq4", "eq15"},
            .fingerprint = false},
           {.key = "plot",
