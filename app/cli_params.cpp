@@ -108,56 +108,14 @@ NetworkSpec NetworkFlags::resolve(const Scene& scene, NetworkSpec defaults) cons
   return spec;
 }
 
-void StoppingFlags::add_to(CLI::App& app) {
-  options_["accuracy"] =
-      app.add_option("--accuracy", values_.accuracy,
-                     "stop when every reported number's error estimate is at most this, "
-                     "relative (0: off) [1e-4]")
-          ->check(CLI::Range(0.0, 1.0));
-  options_["residual"] = app.add_option("--residual", values_.residual_pN,
-                                        "stop when the RMS vertex force is at most this (pN); "
-                                        "alone, instead of --accuracy [off]")
-                             ->check(positive("--residual"));
-  options_["decrement"] = app.add_option("--decrement", values_.decrement_kBT,
-                                         "... and the Newton decrement (the energy still to "
-                                         "gain) at most this (kBT) [off]")
-                              ->check(positive("--decrement"));
-  options_["no_verify"] = app.add_flag("--no-verify", no_verify_,
-                                       "skip the check that the end state is a local minimum "
-                                       "(outputs say unverified)");
-}
-
 Stopping StoppingFlags::resolve(const Scene& scene, const std::string& table) const {
   Stopping s;
-  auto given = [&](const char* name) { return options_.at(name)->count() > 0; };
-  auto key = [&](const char* name) { return table + "." + name; };
-  bool accuracy_set = given("accuracy"), residual_set = given("residual");
-  if (!table.empty()) {
-    if (auto v = scene.number(key("accuracy"))) {
-      if (!(*v >= 0 && *v < 1))
-        throw Error(scene.where(key("accuracy")) + ": " + key("accuracy") +
-                    " must be in [0, 1), not " + std::to_string(*v));
-      s.accuracy = *v, accuracy_set = true;
-    }
-    if (auto v = scene.number(key("residual_pN"))) {
-      if (!(*v > 0))
-        throw Error(scene.where(key("residual_pN")) + ": " + key("residual_pN") +
-                    " must be positive");
-      s.residual_pN = *v, residual_set = true;
-    }
-    if (auto v = scene.number(key("decrement_kBT"))) {
-      if (!(*v > 0))
-        throw Error(scene.where(key("decrement_kBT")) + ": " + key("decrement_kBT") +
-                    " must be positive");
-      s.decrement_kBT = *v;
-    }
-    if (auto v = scene.boolean(key("verify"))) s.verify = *v;
-  }
-  if (given("accuracy")) s.accuracy = values_.accuracy;
-  if (given("residual")) s.residual_pN = values_.residual_pN;
-  if (given("decrement")) s.decrement_kBT = values_.decrement_kBT;
-  if (no_verify_) s.verify = false;
-  if (residual_set && !accuracy_set) s.accuracy = 0;
+  if (!table.empty()) read_settings(stopping_settings(), scene, table, s);
+  flags_.apply(s);
+  auto given = [&](const char* key) {
+    return flags_.given(key) || (!table.empty() && scene.number(table + "." + key).has_value());
+  };
+  s.residual_alone(given("accuracy"), given("residual_pN"));
   return s;
 }
 

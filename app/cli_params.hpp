@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "app/settings_flags.hpp"
 #include "core/parameters.hpp"
 #include "studies/network.hpp"
 #include "studies/parameter_settings.hpp"
@@ -81,19 +82,18 @@ void add_network_input_options(CLI::App& app, std::string& reference_mesh, doubl
 // --reference-mesh alone (for commands that set the load themselves).
 void add_reference_mesh_option(CLI::App& app, std::string& reference_mesh);
 
-// How the relaxations stop (studies::Stopping): --accuracy, --residual, --decrement and
-// --no-verify, over the scene's `<table>.accuracy`, `.residual_pN`, `.decrement_kBT` and
-// `.verify`. A residual given (flag or scene) without an accuracy switches the accuracy rule off.
+// How the relaxations stop (studies::Stopping, its table studies::stopping_settings()):
+// --accuracy, --residual, --decrement and --no-verify, over the scene's `<table>.accuracy`,
+// `.residual_pN`, `.decrement_kBT` and `.verify`. A residual given (flag or scene) without an
+// accuracy switches the accuracy rule off.
 class StoppingFlags {
  public:
-  void add_to(CLI::App& app);
+  void add_to(CLI::App& app) { flags_.add_to(app); }
   // `table`: the study's scene table ("stretch", "deflate", ...); empty: no scene keys.
   Stopping resolve(const Scene& scene, const std::string& table) const;
 
  private:
-  Stopping values_;
-  bool no_verify_ = false;
-  std::map<std::string, CLI::Option*> options_;
+  SettingFlags<Stopping> flags_{stopping_settings()};
 };
 
 // The options every scene-driven study command has: --out DIR (required), --scene FILE

@@ -49,6 +49,47 @@ void Stopping::apply_to(RelaxSettings& s) const {
   s.certify.verify = verify;
 }
 
+const std::vector<Setting<Stopping>>& stopping_settings() {
+  using S = Stopping;
+  ERYTHRO_SETTINGS_TABLE(
+      static const std::vector<Setting<S>> table = {
+          {.key = "accuracy",
+           .flag = "--accuracy",
+           .member = &S::accuracy,
+           .unit = "",
+           .help = "stop when every reported number's error estimate is at most this, relative to "
+                   "its value (lengths that can close, like a centre thickness, are judged against "
+                   "1% of the cell's diameter; the energy against the sum of its terms' sizes); 0: "
+                   "off",
+           .lo = 0,
+           .hi = 1,
+           .hi_open = true},
+          {.key = "residual_pN",
+           .flag = "--residual",
+           .member = &S::residual_pN,
+           .unit = "pN",
+           .help = "stop when the RMS vertex force is at most this; given alone (no accuracy by "
+                   "flag or scene), it replaces the accuracy rule (inf: off)",
+           .lo = 0,
+           .lo_open = true,
+           .infinite_ok = true},
+          {.key = "decrement_kBT",
+           .flag = "--decrement",
+           .member = &S::decrement_kBT,
+           .unit = "kBT",
+           .help = "... and the Newton decrement, the energy the quadratic model still expects to "
+                   "gain, at most this (0: off)",
+           .lo = 0},
+          {.key = "verify",
+           .flag = "--no-verify",
+           .member = &S::verify,
+           .unit = "",
+           .help = "the second-order check (the flag: skip it; faster, and every output says "
+                   "\"minimum\": \"unverified\")"},
+      };)
+  return table;
+}
+
 nlohmann::json Stopping::to_json() const {
   return {{"accuracy", accuracy},
           {"residual_pN", std::isfinite(residual_pN) ? nlohmann::json(residual_pN) : nullptr},

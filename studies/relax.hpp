@@ -14,6 +14,7 @@
 #include "minimizers/certify.hpp"
 #include "minimizers/newton.hpp"
 #include "minimizers/solver.hpp"
+#include "studies/settings.hpp"
 
 namespace erythro::studies {
 
@@ -56,7 +57,14 @@ struct Stopping {
   bool verify = true;  // the second-order check; false: outputs say "unverified"
   void apply_to(RelaxSettings& settings) const;
   nlohmann::json to_json() const;  // {"accuracy", "residual_pN", "decrement_kBT", "verify"}
+  // A residual given without an accuracy (by flag, keyword or scene) replaces the accuracy rule.
+  void residual_alone(bool accuracy_given, bool residual_given) {
+    if (residual_given && !accuracy_given) accuracy = 0;
+  }
 };
+// The stopping keys of every study's scene table ([stretch] accuracy, ...) and their flags
+// (docs/cli.md, "Stopping and certification").
+const std::vector<Setting<Stopping>>& stopping_settings();
 
 // Thrown by relax when RelaxSettings::stop says so; x is then as it was before the call.
 struct RelaxStopped : std::exception {

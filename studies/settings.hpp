@@ -41,6 +41,7 @@ struct Setting {
   double lo = -std::numeric_limits<double>::infinity();
   bool lo_open = false;
   double hi = std::numeric_limits<double>::infinity();
+  bool hi_open = false;              // v < hi
   std::vector<std::string> choices;  // names (each element of a list)
   bool is_file = false;              // a path; in a scene, relative to the scene file
   bool infinite_ok = false;          // +inf is a value (a limit that is off)
@@ -57,7 +58,8 @@ template <class S>
 std::string range_text(const Setting<S>& s) {
   const bool lo = std::isfinite(s.lo), hi = std::isfinite(s.hi);
   if (lo && hi)
-    return std::string("in ") + (s.lo_open ? "(" : "[") + shown(s.lo) + ", " + shown(s.hi) + "]";
+    return std::string("in ") + (s.lo_open ? "(" : "[") + shown(s.lo) + ", " + shown(s.hi) +
+           (s.hi_open ? ")" : "]");
   if (lo)
     return (s.lo == 0 && s.lo_open ? std::string("positive")
                                    : (s.lo_open ? "> " : ">= ") + shown(s.lo));
@@ -66,7 +68,8 @@ std::string range_text(const Setting<S>& s) {
 template <class S>
 bool in_range(const Setting<S>& s, double v) {
   if (s.infinite_ok && v == std::numeric_limits<double>::infinity()) return true;
-  return std::isfinite(v) && (s.lo_open ? v > s.lo : v >= s.lo) && v <= s.hi;
+  return std::isfinite(v) && (s.lo_open ? v > s.lo : v >= s.lo) &&
+         (s.hi_open ? v < s.hi : v <= s.hi);
 }
 template <class S>
 void check_number(const Setting<S>& s, double v, const std::string& where) {

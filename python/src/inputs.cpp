@@ -117,43 +117,4 @@ Input read_input(const py::handle& mesh, const py::handle& reference, double twe
   return in;
 }
 
-std::optional<double> StudyOptions::number(const char* key) const {
-  const auto from_scene = scene_.number(scene_key(key));
-  return given(key) ? options_[key].cast<double>() : from_scene;
-}
-
-std::optional<bool> StudyOptions::boolean(const char* key) const {
-  const auto from_scene = scene_.boolean(scene_key(key));
-  return given(key) ? options_[key].cast<bool>() : from_scene;
-}
-
-std::string StudyOptions::where(const char* key) const {
-  return scene_.where(scene_key(key), key);
-}
-
-studies::Stopping stopping(const StudyOptions& o) {
-  studies::Stopping s;
-  const auto accuracy = o.number("accuracy");
-  const auto residual = o.number("residual_pN");
-  const auto decrement = o.number("decrement_kBT");
-  if (accuracy) {
-    if (!(*accuracy >= 0 && *accuracy < 1))
-      throw Error(o.where("accuracy") + ": accuracy must be in [0, 1), not " +
-                  std::to_string(*accuracy));
-    s.accuracy = *accuracy;
-  }
-  if (residual) {
-    if (!(*residual > 0)) throw Error(o.where("residual_pN") + ": residual_pN must be positive");
-    s.residual_pN = *residual;
-    if (!accuracy) s.accuracy = 0;
-  }
-  if (decrement) {
-    if (!(*decrement > 0))
-      throw Error(o.where("decrement_kBT") + ": decrement_kBT must be positive");
-    s.decrement_kBT = *decrement;
-  }
-  if (auto v = o.boolean("verify")) s.verify = *v;
-  return s;
-}
-
 }  // namespace erythro::python

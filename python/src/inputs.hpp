@@ -56,32 +56,6 @@ Input read_input(const py::handle& mesh, const py::handle& reference, double twe
                  const studies::MeshUnits& units);
 mesh::Surface to_surface(const py::handle& mesh, const studies::MeshUnits& units = {});
 
-// The stopping keys of a study: each the keyword if given (not None), else the scene's
-// `<table>.<key>`, else unset. The scene is asked even where a keyword overrides it, so that its
-// key counts as known (Scene::check_known).
-class StudyOptions {
- public:
-  StudyOptions(const py::dict& options, const studies::Scene& scene, std::string table)
-      : options_(options), scene_(scene), table_(std::move(table)) {}
-  std::optional<double> number(const char* key) const;
-  std::optional<bool> boolean(const char* key) const;
-  // "path:line" of the scene's value, for messages about it.
-  std::string where(const char* key) const;
-  const studies::Scene& scene() const { return scene_; }
-
- private:
-  std::string scene_key(const char* key) const { return table_ + "." + key; }
-  bool given(const char* key) const { return options_.contains(key) && !options_[key].is_none(); }
-  const py::dict& options_;
-  const studies::Scene& scene_;
-  std::string table_;
-};
-
-// The `accuracy`, `residual_pN`, `decrement_kBT` and `verify` settings over the defaults of
-// studies::Stopping; a residual given without an accuracy replaces the accuracy rule, as on
-// the command line.
-studies::Stopping stopping(const StudyOptions& options);
-
 // An option that the Python wrapper always passes; a value of the wrong type throws
 // erythro::Error naming the key.
 template <class T>

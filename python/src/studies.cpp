@@ -154,6 +154,20 @@ S study_settings(const std::vector<studies::Setting<S>>& table, const studies::S
   return s;
 }
 
+// The stopping keys (studies::stopping_settings(), the program's --accuracy, ...): the scene's
+// `<table>.<key>`, then the keywords; a residual given without an accuracy replaces the accuracy
+// rule, as on the command line.
+studies::Stopping stopping(const py::dict& options, const studies::Scene& scene,
+                           const std::string& table) {
+  studies::Stopping s = study_settings(studies::stopping_settings(), scene, table, options);
+  auto given = [&](const char* key) {
+    return (options.contains(key) && !options[key].is_none()) ||
+           (!table.empty() && scene.number(table + "." + key).has_value());
+  };
+  s.residual_alone(given("accuracy"), given("residual_pN"));
+  return s;
+}
+
 // erythro.relax: studies::relax_network, the program's relax on a network in memory, with the
 // settings of its table (studies::relax_run_settings(), the flags of `erythro relax`).
 py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::dict& kw) {
@@ -166,7 +180,7 @@ py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::
   study.mesh = in.source;
   study.reference_mesh = in.reference_source;
   study.parameters = resolve_parameters(no_scene, merge_overrides(options["parameters"], kw));
-  study.stopping = stopping(StudyOptions(options, no_scene, ""));
+  study.stopping = stopping(options, no_scene, "");
   const bool coarse_grain = option<bool>(options, "coarse_grain");
   const bool quiet = !option<bool>(options, "progress");
   studies::RelaxOutcome r;
@@ -207,7 +221,6 @@ py::dict curve_arrays(const std::vector<studies::TweezersPoint>& curve) {
 
 py::dict tweezers_study(const py::dict& options, const py::dict& kw) {
   const studies::Scene scene = read_scene(options, "stretch");
-  const StudyOptions o(options, scene, "stretch");
   studies::StretchStudy study;
   study.settings = study_settings(studies::stretch_settings(), scene, "stretch", options);
   study.settings.plot = false;  // figures are the caller's (examples/fig8.py)
@@ -223,7 +236,7 @@ py::dict tweezers_study(const py::dict& options, const py::dict& kw) {
   study.parameters = resolve_parameters(scene, given, "tweezers");
   study.reference_chosen =
       given.count("reference") || scene.string("parameters.reference").has_value();
-  study.stopping = stopping(o);
+  study.stopping = stopping(options, scene, "stretch");
   study.scene = scene.path();
   Start start = start_network(options, scene, {}, study.parameters.L0_nm);
   study.network = start.spec;
@@ -255,11 +268,10 @@ py::dict tweezers_study(const py::dict& options, const py::dict& kw) {
 
 py::dict deflation_study(const py::dict& options, const py::dict& kw) {
   const studies::Scene scene = read_scene(options, "deflate");
-  const StudyOptions o(options, scene, "deflate");
   studies::DeflateStudy study;
   study.settings = study_settings(studies::deflate_settings(), scene, "deflate", options);
   study.settings.plot = false;
-  study.stopping = stopping(o);
+  study.stopping = stopping(options, scene, "deflate");
   study.parameters =
       resolve_parameters(scene, merge_overrides(options["parameters"], kw), "deflation");
   study.scene = scene.path();

@@ -103,6 +103,7 @@ TEST(StudySettings, DocsTablesAreTheTables) {
   expect_docs_table("deflate settings", settings_markdown(deflate_settings(), "deflate"));
   expect_docs_table("relax settings", settings_markdown(relax_run_settings(), ""));
   expect_docs_table("fig4 settings", settings_markdown(fig4_settings(), ""));
+  expect_docs_table("stopping settings", settings_markdown(stopping_settings(), "<study>"));
 }
 
 // The table's reader: scene keys checked against their ranges and choices at their line.
