@@ -112,10 +112,7 @@ Stopping StoppingFlags::resolve(const Scene& scene, const std::string& table) co
   Stopping s;
   if (!table.empty()) read_settings(stopping_settings(), scene, table, s);
   flags_.apply(s);
-  auto given = [&](const char* key) {
-    return flags_.given(key) || (!table.empty() && scene.number(table + "." + key).has_value());
-  };
-  s.residual_alone(given("accuracy"), given("residual_pN"));
+  s.residual_alone(scene, table, flags_.given("accuracy"), flags_.given("residual_pN"));
   return s;
 }
 

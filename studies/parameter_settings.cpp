@@ -8,6 +8,7 @@
 #include "core/link_laws.hpp"
 #include "core/link_table.hpp"
 #include "mesh/error.hpp"
+#include "studies/settings.hpp"
 
 namespace erythro::studies {
 
@@ -22,11 +23,8 @@ const std::string& name(const ParameterValue& v) {
   return std::get<std::string>(v);
 }
 
-std::string shown(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+using detail::joined;
+using detail::shown;
 std::string shown(const std::optional<double>& v) {
   return v ? shown(*v) : std::string();
 }
@@ -293,13 +291,6 @@ const std::vector<ParameterKey> kKeys = {
      [](const Parameters& p) { return std::string(core::to_string(p.reference)); }},
 };
 #undef ERYTHRO_NUMBER
-
-std::string joined(const std::vector<std::string>& names, const char* last) {
-  std::string s;
-  for (size_t i = 0; i < names.size(); ++i)
-    s += (i == 0 ? "" : i + 1 == names.size() ? last : ", ") + names[i];
-  return s;
-}
 
 // The value of one key: given, else the scene's. The scene is read even where a given value
 // overrides it, so that its key counts as known (Scene reports unknown keys).

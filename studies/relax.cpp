@@ -90,6 +90,15 @@ const std::vector<Setting<Stopping>>& stopping_settings() {
   return table;
 }
 
+void Stopping::residual_alone(const Scene& scene, const std::string& table, bool accuracy_given,
+                              bool residual_given) {
+  auto in_scene = [&](const char* key) {
+    return !table.empty() && scene.number(table + "." + key).has_value();
+  };
+  if ((residual_given || in_scene("residual_pN")) && !(accuracy_given || in_scene("accuracy")))
+    accuracy = 0;
+}
+
 nlohmann::json Stopping::to_json() const {
   return {{"accuracy", accuracy},
           {"residual_pN", std::isfinite(residual_pN) ? nlohmann::json(residual_pN) : nullptr},

@@ -57,10 +57,10 @@ struct Stopping {
   bool verify = true;  // the second-order check; false: outputs say "unverified"
   void apply_to(RelaxSettings& settings) const;
   nlohmann::json to_json() const;  // {"accuracy", "residual_pN", "decrement_kBT", "verify"}
-  // A residual given without an accuracy (by flag, keyword or scene) replaces the accuracy rule.
-  void residual_alone(bool accuracy_given, bool residual_given) {
-    if (residual_given && !accuracy_given) accuracy = 0;
-  }
+  // A residual given without an accuracy replaces the accuracy rule: given by the caller (a
+  // flag, a keyword) or in the scene's `table` (empty: none).
+  void residual_alone(const Scene& scene, const std::string& table, bool accuracy_given,
+                      bool residual_given);
 };
 // The stopping keys of every study's scene table ([stretch] accuracy, ...) and their flags
 // (docs/cli.md, "Stopping and certification").

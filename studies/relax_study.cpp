@@ -131,7 +131,6 @@ RelaxOutcome relax_network(NetworkInput in, const RelaxStudy& study, bool coarse
 }
 
 RelaxOutcome run_relax(const RelaxStudy& study, const std::string& out, bool quiet) {
-  check_settings(relax_run_settings(), study.settings, "relax.");
   NetworkInput in =
       read_network(study.mesh, study.reference_mesh, study.settings.tweezers_force_pN, study.units);
   RelaxOutcome o = relax_network(std::move(in), study, false, quiet);

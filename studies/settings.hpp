@@ -37,7 +37,8 @@ struct Setting {
   Member member;
   const char* unit;  // "" for none
   const char* help;
-  // Numbers (each element of a list): lo < v (lo_open) or lo <= v, and v <= hi.
+  // Numbers (each element of a list): lo < v (lo_open) or lo <= v, and v < hi (hi_open) or
+  // v <= hi.
   double lo = -std::numeric_limits<double>::infinity();
   bool lo_open = false;
   double hi = std::numeric_limits<double>::infinity();
@@ -49,10 +50,18 @@ struct Setting {
 };
 
 namespace detail {
+// A number as messages and docs show it: "200", "1e-07".
 inline std::string shown(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
+}
+// "a, b or c" (`last` " or "), or "a, b, c" (`last` ", ").
+inline std::string joined(const std::vector<std::string>& names, const char* last) {
+  std::string s;
+  for (size_t i = 0; i < names.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == names.size() ? last : ", ") + names[i];
+  return s;
 }
 template <class S>
 std::string range_text(const Setting<S>& s) {
@@ -80,9 +89,7 @@ template <class S>
 void check_name(const Setting<S>& s, const std::string& v, const std::string& where) {
   if (s.choices.empty() || std::find(s.choices.begin(), s.choices.end(), v) != s.choices.end())
     return;
-  std::string list;
-  for (const std::string& c : s.choices) list += (list.empty() ? "" : ", ") + c;
-  throw Error(where + s.key + ": unknown value '" + v + "' (" + list + ")");
+  throw Error(where + s.key + ": unknown value '" + v + "' (" + joined(s.choices, ", ") + ")");
 }
 }  // namespace detail
 

@@ -160,11 +160,8 @@ S study_settings(const std::vector<studies::Setting<S>>& table, const studies::S
 studies::Stopping stopping(const py::dict& options, const studies::Scene& scene,
                            const std::string& table) {
   studies::Stopping s = study_settings(studies::stopping_settings(), scene, table, options);
-  auto given = [&](const char* key) {
-    return (options.contains(key) && !options[key].is_none()) ||
-           (!table.empty() && scene.number(table + "." + key).has_value());
-  };
-  s.residual_alone(given("accuracy"), given("residual_pN"));
+  auto given = [&](const char* key) { return options.contains(key) && !options[key].is_none(); };
+  s.residual_alone(scene, table, given("accuracy"), given("residual_pN"));
   return s;
 }
 
