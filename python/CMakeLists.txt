@@ -1,6 +1,7 @@
 # The Python module `erythro` (docs/python.md): a package directory build/python/erythro/ with
-# the compiled _erythro extension and the pure-Python __init__.py, so that
-# PYTHONPATH=build/python /usr/bin/python3 -c 'import erythro' works without installing.
+# the compiled _erythro extension, the pure-Python __init__.py and data/ (the experiment files it
+# names), so that PYTHONPATH=build/python /usr/bin/python3 -c 'import erythro' works without
+# installing; `cmake --install` puts the same package under ERYTHRO_PYTHON_INSTALL_DIR.
 # Debian's interpreter, which has numpy and scipy (a pyenv python3 first on PATH has not).
 if(EXISTS /usr/bin/python3 AND NOT Python3_EXECUTABLE)
   set(Python3_EXECUTABLE /usr/bin/python3)
@@ -8,6 +9,8 @@ if(EXISTS /usr/bin/python3 AND NOT Python3_EXECUTABLE)
 endif()
 find_package(Python3 COMPONENTS Interpreter Development REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
+# For tests/package (another folder), which imports the installed package.
+set(ERYTHRO_PYTHON ${Python3_EXECUTABLE} CACHE INTERNAL "the interpreter the module is built for")
 
 set(_erythro_package ${PROJECT_BINARY_DIR}/python/erythro)
 # NO_EXTRAS: no link-time optimization (the libraries are not built with it; it only slows
@@ -20,18 +23,32 @@ pybind11_add_module(_erythro MODULE NO_EXTRAS
   src/studies.cpp)
 target_link_libraries(_erythro PRIVATE erythro_studies)
 target_include_directories(_erythro PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_definitions(_erythro PRIVATE ERYTHRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(_erythro PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_erythro_package})
 
-# The pure-Python part, copied at build time so that an edit shows up after the next build.
+# The pure-Python part and the data, copied at build time so that an edit shows up after the
+# next build.
+set(_erythro_package_files ${_erythro_package}/__init__.py
+    ${_erythro_package}/data/mills2004_tweezers.csv)
 add_custom_command(
-  OUTPUT ${_erythro_package}/__init__.py
+  OUTPUT ${_erythro_package_files}
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/erythro/__init__.py
           ${_erythro_package}/__init__.py
+  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/studies/data/mills2004_tweezers.csv
+          ${_erythro_package}/data/mills2004_tweezers.csv
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/erythro/__init__.py
-  COMMENT "Copying python/erythro/__init__.py")
-add_custom_target(erythro_python_package ALL DEPENDS ${_erythro_package}/__init__.py)
+          ${PROJECT_SOURCE_DIR}/studies/data/mills2004_tweezers.csv
+  COMMENT "Copying the Python package's pure-Python part and data")
+add_custom_target(erythro_python_package ALL DEPENDS ${_erythro_package_files})
 add_dependencies(_erythro erythro_python_package)
+
+# Installed where Debian's python3 looks for packages (relative to the prefix: /usr/local gives
+# /usr/local/lib/python3/dist-packages, on sys.path of Debian's python3).
+set(ERYTHRO_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages CACHE STRING
+    "where `cmake --install` puts the Python package erythro/ (relative to the prefix)")
+install(TARGETS _erythro LIBRARY DESTINATION ${ERYTHRO_PYTHON_INSTALL_DIR}/erythro)
+install(FILES erythro/__init__.py DESTINATION ${ERYTHRO_PYTHON_INSTALL_DIR}/erythro)
+install(FILES ${PROJECT_SOURCE_DIR}/studies/data/mills2004_tweezers.csv
+        DESTINATION ${ERYTHRO_PYTHON_INSTALL_DIR}/erythro/data)
 
 if(ERYTHRO_BUILD_TESTS)
   enable_testing()  # this folder comes before the top level's tests/

@@ -26,6 +26,7 @@ erythro_tests(studies erythro_studies)
 if(NOT ERYTHRO_SANITIZE)
   add_test(NAME Package.FindPackage COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
     -DSOURCE=${PROJECT_SOURCE_DIR}/tests/package -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package
+    $<$<TARGET_EXISTS:_erythro>:-DPYTHON=${ERYTHRO_PYTHON}>
     -P ${PROJECT_SOURCE_DIR}/tests/package/run.cmake)
   set_tests_properties(Package.FindPackage PROPERTIES LABELS package TIMEOUT 600)
 endif()

@@ -33,7 +33,7 @@ __all__ = [
 ]
 
 #: Mills et al. (2004) optical-tweezers data (the file `erythro stretch` compares with).
-MILLS2004 = _os.path.join(_erythro.source_dir, "studies", "data", "mills2004_tweezers.csv")
+MILLS2004 = _os.path.join(_os.path.dirname(__file__), "data", "mills2004_tweezers.csv")
 
 
 def _units(mesh_units, scale_to_area_um2, skip_scale_check):

@@ -184,7 +184,6 @@ PYBIND11_MODULE(_erythro, m) {
   // erythro::Error carries the program's messages (file, line, parameter); a ValueError, as
   // every one of them is about an input.
   py::register_exception<erythro::Error>(m, "Error", PyExc_ValueError);
-  m.attr("source_dir") = ERYTHRO_SOURCE_DIR;
   bind_mesh(m);
   bind_parameters(m);
   bind_energy(m);
