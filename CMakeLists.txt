@@ -68,7 +68,7 @@ find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
 # Layers, one target per folder; dependencies point one way:
-# app (the program) -> studies -> minimizers -> core -> mesh.
+# app (the program) -> studies -> minimizers -> core -> mesh -> base.
 # Each library is also erythro::<folder>, in the build tree and in the installed package.
 function(erythro_library name)
   add_library(erythro::${name} ALIAS erythro_${name})
@@ -88,6 +88,7 @@ function(erythro_library name)
     FILES_MATCHING PATTERN "*.hpp" PATTERN "data" EXCLUDE PATTERN "scenes" EXCLUDE)
 endfunction()
 include(GNUInstallDirs)
+add_subdirectory(base)
 add_subdirectory(mesh)
 add_subdirectory(core)
 add_subdirectory(minimizers)

@@ -7,7 +7,7 @@
 #include "app/commands.hpp"
 #include "app/figures.hpp"
 #include "app/settings_flags.hpp"
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "studies/deflation.hpp"
 #include "studies/interrupt.hpp"
 #include "studies/network.hpp"

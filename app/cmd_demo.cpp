@@ -6,10 +6,10 @@
 
 #include "app/cli_params.hpp"
 #include "app/commands.hpp"
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
 #include "core/energy.hpp"
 #include "core/moduli.hpp"
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "studies/network.hpp"

@@ -3,8 +3,8 @@
 
 #include "app/cli_params.hpp"
 #include "app/commands.hpp"
+#include "base/atomic_file.hpp"
 #include "core/energy.hpp"
-#include "mesh/atomic_file.hpp"
 #include "mesh/io.hpp"
 #include "studies/network.hpp"
 #include "studies/report.hpp"

@@ -6,7 +6,7 @@
 #include "app/cli_params.hpp"
 #include "app/commands.hpp"
 #include "app/figures.hpp"
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "studies/generate.hpp"
 #include "studies/scene.hpp"
 

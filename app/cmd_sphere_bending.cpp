@@ -5,8 +5,8 @@
 
 #include "app/cli_params.hpp"
 #include "app/commands.hpp"
+#include "base/error.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 #include "studies/sphere_bending.hpp"
 
 namespace erythro::app {

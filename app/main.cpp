@@ -3,7 +3,7 @@
 #include <map>
 
 #include "app/commands.hpp"
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"erythro: spectrin-level mechanics of the red blood cell membrane"};

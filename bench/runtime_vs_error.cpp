@@ -30,8 +30,8 @@
 #include <string>
 #include <vector>
 
+#include "base/atomic_file.hpp"
 #include "core/moduli.hpp"
-#include "mesh/atomic_file.hpp"
 #include "studies/network.hpp"
 #include "studies/observables.hpp"
 #include "studies/tweezers.hpp"

@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
 #include "core/energy.hpp"
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
 #include "minimizers/solver.hpp"
 #include "studies/network.hpp"
 #include "studies/relax.hpp"

@@ -1,9 +1,10 @@
-# `cmake --install build --prefix DIR`: the program, the four libraries with their headers under
+# `cmake --install build --prefix DIR`: the program, the five libraries with their headers under
 # include/erythro/, the scenes, data and plotting script under share/erythro/, and the CMake
-# package: find_package(erythro) gives erythro::mesh, erythro::core, erythro::minimizers and
-# erythro::studies (tests/package is a consumer, built by the test Package.FindPackage).
+# package: find_package(erythro) gives erythro::base, erythro::mesh, erythro::core,
+# erythro::minimizers and erythro::studies (tests/package is a consumer, built by the test
+# Package.FindPackage).
 include(CMakePackageConfigHelpers)
-install(TARGETS erythro_mesh erythro_core erythro_minimizers erythro_studies
+install(TARGETS erythro_base erythro_mesh erythro_core erythro_minimizers erythro_studies
   EXPORT erythroTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

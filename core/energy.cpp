@@ -10,8 +10,8 @@
 #include <type_traits>
 #include <variant>
 
+#include "base/error.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 
 namespace erythro::core {
 

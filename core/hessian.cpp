@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/error.hpp"
 #include "core/energy.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 
 namespace erythro::core {
 

@@ -1,7 +1,7 @@
 #include "core/link_laws.hpp"
 
+#include "base/error.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 
 namespace erythro::core {
 

@@ -5,19 +5,13 @@
 #include <fstream>
 #include <sstream>
 
-#include "mesh/csv.hpp"
-#include "mesh/error.hpp"
+#include "base/csv.hpp"
+#include "base/error.hpp"
+#include "base/format.hpp"
 
 namespace erythro::core {
 
 namespace {
-
-std::string number(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
 
 // Fritsch-Butland / PCHIP end slope: the one-sided three-point estimate, kept shape-preserving
 // (zero if it points against the first secant, at most 3 times the secant where the data turn).
@@ -49,10 +43,11 @@ LinkTable::LinkTable(std::vector<double> extension_nm, std::vector<double> force
       throw Error(row + "extension and force must be finite numbers");
     if (k == 0 && e_[0] != 0)
       throw Error(row + "the first extension must be 0 nm (the energy is the integral of the " +
-                  "force from 0), not " + number(e_[0]));
+                  "force from 0), not " + format_number(e_[0], 12));
     if (k > 0 && !(e_[k] > e_[k - 1]))
-      throw Error(row + "extension " + number(e_[k]) + " nm does not exceed the previous " +
-                  number(e_[k - 1]) + " nm (extensions must strictly increase)");
+      throw Error(row + "extension " + format_number(e_[k], 12) +
+                  " nm does not exceed the previous " + format_number(e_[k - 1], 12) +
+                  " nm (extensions must strictly increase)");
   }
   // Secants and monotone slopes (Fritsch & Butland 1984, as in PCHIP): at an interior knot the
   // weighted harmonic mean of the adjacent secants, or 0 where the data have an extremum.
@@ -102,50 +97,21 @@ int LinkTable::interval(double u) const {
 }
 
 std::shared_ptr<const LinkTable> read_link_table_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the link force-extension table");
-  std::string line;
-  if (!std::getline(in, line))
-    throw Error(path + ": empty file, expected a CSV header with extension_nm and force_pN");
-  const std::vector<std::string> header = split_csv_line(line);
-  const char* names[2] = {"extension_nm", "force_pN"};
-  size_t col[2] = {0, 0};
-  for (int k = 0; k < 2; ++k) {
-    const auto n = std::count(header.begin(), header.end(), names[k]);
-    if (n == 0) throw Error(path + ":1: the header has no column '" + names[k] + "'");
-    if (n > 1) throw Error(path + ":1: the header names the column '" + names[k] + "' twice");
-    col[k] =
-        static_cast<size_t>(std::find(header.begin(), header.end(), names[k]) - header.begin());
-  }
+  const std::vector<CsvRow> rows =
+      read_numeric_csv(path, {"extension_nm", "force_pN"}, "the link force-extension table");
   std::vector<double> e, f;
-  int previous_line = 0;
-  for (int line_no = 2; std::getline(in, line); ++line_no) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> cells = split_csv_line(line);
-    const std::string where = path + ":" + std::to_string(line_no) + ": ";
-    double v[2];
-    for (int k = 0; k < 2; ++k) {
-      if (col[k] >= cells.size())
-        throw Error(where + "the row has no value for '" + names[k] + "'");
-      size_t used = 0;
-      try {
-        v[k] = std::stod(cells[col[k]], &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != cells[col[k]].size() || !std::isfinite(v[k]))
-        throw Error(where + "'" + cells[col[k]] + "' is not a finite number (" + names[k] + ")");
-    }
-    if (e.empty() && v[0] != 0)
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const double ext = rows[k].values[0];
+    const std::string where = path + ":" + std::to_string(rows[k].line) + ": ";
+    if (k == 0 && ext != 0)
       throw Error(where + "the first extension must be 0 nm (the energy is the integral of the " +
-                  "force from 0), not " + number(v[0]));
-    if (!e.empty() && !(v[0] > e.back()))
-      throw Error(where + "extension " + number(v[0]) + " nm does not exceed " + number(e.back()) +
-                  " nm on line " + std::to_string(previous_line) +
+                  "force from 0), not " + format_number(ext, 12));
+    if (k > 0 && !(ext > e.back()))
+      throw Error(where + "extension " + format_number(ext, 12) + " nm does not exceed " +
+                  format_number(e.back(), 12) + " nm on line " + std::to_string(rows[k - 1].line) +
                   " (extensions must strictly increase)");
-    e.push_back(v[0]);
-    f.push_back(v[1]);
-    previous_line = line_no;
+    e.push_back(ext);
+    f.push_back(rows[k].values[1]);
   }
   if (e.size() < 2)
     throw Error(path + ": a force-extension table needs at least two data rows, it has " +

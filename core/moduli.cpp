@@ -5,11 +5,11 @@
 #include <functional>
 #include <variant>
 
+#include "base/error.hpp"
 #include "core/energy.hpp"
 #include "core/kernels.hpp"
 #include "core/link_laws.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 
 namespace erythro::core {
 

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <sstream>
 
+#include "base/error.hpp"
 #include "core/link_laws.hpp"
 #include "core/link_table.hpp"
-#include "mesh/error.hpp"
 
 namespace erythro::core {
 

@@ -31,7 +31,7 @@ add_library(fuzz_mesh_io OBJECT
   ${PROJECT_SOURCE_DIR}/mesh/cgal_io.cpp
   ${PROJECT_SOURCE_DIR}/mesh/vtk_io.cpp
   ${PROJECT_SOURCE_DIR}/mesh/surface.cpp
-  ${PROJECT_SOURCE_DIR}/mesh/atomic_file.cpp
+  ${PROJECT_SOURCE_DIR}/base/atomic_file.cpp
   ${PROJECT_SOURCE_DIR}/mesh/network_stats.cpp
   ${PROJECT_SOURCE_DIR}/mesh/closest_point.cpp)
 erythro_fuzz_flags(fuzz_mesh_io)

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <exception>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 
 namespace erythro::fuzz {
 

@@ -2,7 +2,6 @@
 # delaunay.cpp, closest_point.cpp and cgal_io.cpp (it is slow to compile).
 add_library(erythro_mesh
   surface.cpp
-  atomic_file.cpp
   io.cpp
   cgal_io.cpp
   vtk_io.cpp
@@ -14,4 +13,4 @@ add_library(erythro_mesh
   flips.cpp
   closest_point.cpp)
 erythro_library(mesh)
-target_link_libraries(erythro_mesh PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL OpenMP::OpenMP_CXX)
+target_link_libraries(erythro_mesh PUBLIC erythro_base Eigen3::Eigen PRIVATE CGAL::CGAL OpenMP::OpenMP_CXX)

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <vector>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "mesh/surface.hpp"
 
 namespace erythro::mesh {

@@ -13,17 +13,12 @@
 #include <unordered_map>
 #include <vector>
 
+#include "base/format.hpp"
+
 namespace erythro::mesh {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 // ---------------------------------------------------------------------------------------------
 // Icosahedron subdivision
@@ -117,7 +112,8 @@ Surface icosphere(int level, double radius) {
                 " out of range [0, 9] (level L has 10*4^L+2 vertices; level 6 is the paper's "
                 "40,962-vertex network)");
   if (!(radius > 0) || !std::isfinite(radius))
-    throw Error("icosphere radius " + num(radius) + " nm must be positive and finite");
+    throw Error("icosphere radius " + format_number(radius, 17) +
+                " nm must be positive and finite");
 
   // Regular icosahedron: cyclic permutations of (0, +-1, +-phi).
   const double phi = (1 + std::sqrt(5.0)) / 2;
@@ -178,7 +174,7 @@ Eq14Surface Eq14Surface::biconcave() {
 
 Eq14Surface Eq14Surface::morph(double t) {
   if (!(t >= 0 && t <= 1))
-    throw Error("Eq. 14 morph parameter t = " + num(t) +
+    throw Error("Eq. 14 morph parameter t = " + format_number(t, 17) +
                 " out of range [0, 1] (0: sphere, 1: biconcave)");
   // (1-t) a + t b rather than a + t (b-a): exact at both ends.
   const Eq14Surface a = sphere(), b = biconcave();
@@ -188,7 +184,8 @@ Eq14Surface Eq14Surface::morph(double t) {
 
 double Eq14Surface::half_thickness(double r) const {
   if (!(r >= 0 && r <= R * (1 + 1e-12)))
-    throw Error("Eq. 14 half_thickness: r = " + num(r) + " nm outside [0, R = " + num(R) + " nm]");
+    throw Error("Eq. 14 half_thickness: r = " + format_number(r, 17) +
+                " nm outside [0, R = " + format_number(R, 17) + " nm]");
   const double rho2 = std::min(1.0, (r / R) * (r / R));
   return R * std::sqrt(1 - rho2) * (c0 + c1 * rho2 + c2 * rho2 * rho2);
 }
@@ -196,8 +193,8 @@ double Eq14Surface::half_thickness(double r) const {
 Eigen::Vector3d Eq14Surface::project_radially(const Eigen::Vector3d& p) const {
   const double n = p.norm();
   if (!std::isfinite(n))
-    throw Error("Eq. 14 projection: point (" + num(p.x()) + ", " + num(p.y()) + ", " + num(p.z()) +
-                ") is not finite");
+    throw Error("Eq. 14 projection: point (" + format_number(p.x(), 17) + ", " +
+                format_number(p.y(), 17) + ", " + format_number(p.z(), 17) + ") is not finite");
   if (!(n > 0)) throw Error("Eq. 14 projection: the origin has no radial direction");
   const Eigen::Vector3d u = p / n;
   const double a = std::hypot(u.x(), u.z());  // radial (in-plane) component of the direction

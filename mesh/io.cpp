@@ -15,7 +15,7 @@
 #include <sstream>
 #include <string_view>
 
-#include "mesh/atomic_file.hpp"
+#include "base/atomic_file.hpp"
 #include "mesh/io_text.hpp"
 #include "mesh/network_stats.hpp"
 #include "mesh/self_intersection.hpp"

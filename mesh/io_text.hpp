@@ -14,7 +14,7 @@
 #include <system_error>
 #include <vector>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "mesh/surface.hpp"
 
 namespace erythro::mesh::detail {

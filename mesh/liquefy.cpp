@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 
 namespace erythro::mesh {
 namespace {

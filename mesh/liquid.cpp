@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "base/error.hpp"
 #include "mesh/cell_list.hpp"
-#include "mesh/error.hpp"
 
 namespace erythro::mesh {
 namespace {

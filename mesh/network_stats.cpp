@@ -5,17 +5,11 @@
 #include <numbers>
 #include <sstream>
 
+#include "base/format.hpp"
 #include "mesh/cell_list.hpp"
 
 namespace erythro::mesh {
 namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 // The cell list bins by floor(x / side): a NaN or infinite coordinate would be undefined
 // behaviour there, so refuse it first, naming the point.
@@ -29,7 +23,7 @@ void check_finite(const Points& x, const std::string& what) {
 
 std::vector<Link> links_within(const Points& x, double cutoff_nm) {
   if (!(cutoff_nm > 0) || !std::isfinite(cutoff_nm))
-    throw Error("links within a cutoff: the cutoff " + num(cutoff_nm) +
+    throw Error("links within a cutoff: the cutoff " + format_number(cutoff_nm) +
                 " nm must be positive and finite");
   check_finite(x, "links within a cutoff");
   return CellList(x, cutoff_nm).pairs(x);
@@ -60,9 +54,10 @@ RadialDistribution radial_distribution(const Points& x, double area_nm2, double 
   const Eigen::Index n = x.cols();
   if (n < 2) throw Error(what + ": needs at least 2 points, got " + std::to_string(n));
   if (!(area_nm2 > 0) || !std::isfinite(area_nm2))
-    throw Error(what + ": the area " + num(area_nm2) + " nm^2 must be positive and finite");
+    throw Error(what + ": the area " + format_number(area_nm2) +
+                " nm^2 must be positive and finite");
   if (!(r_max_nm > 0) || !std::isfinite(r_max_nm))
-    throw Error(what + ": r_max " + num(r_max_nm) + " nm must be positive and finite");
+    throw Error(what + ": r_max " + format_number(r_max_nm) + " nm must be positive and finite");
   if (bins < 3)
     throw Error(what + ": needs at least 3 bins to locate extrema, got " + std::to_string(bins));
   check_finite(x, what);
@@ -95,7 +90,7 @@ RadialDistribution radial_distribution(const Points& x, double area_nm2, double 
   }
   const int peak = static_cast<int>(std::max_element(s.begin(), s.end()) - s.begin());
   if (!(s[peak] > 0))
-    throw Error(what + ": no pair of points is closer than r_max = " + num(r_max_nm) +
+    throw Error(what + ": no pair of points is closer than r_max = " + format_number(r_max_nm) +
                 " nm; raise r_max");
   out.first_peak_nm = out.r_nm[peak];
 
@@ -118,8 +113,8 @@ RadialDistribution radial_distribution(const Points& x, double area_nm2, double 
       }
     }
   }
-  throw Error(what + ": g(r) has no minimum after its first peak at " + num(out.first_peak_nm) +
-              " nm before r_max = " + num(r_max_nm) +
+  throw Error(what + ": g(r) has no minimum after its first peak at " +
+              format_number(out.first_peak_nm) + " nm before r_max = " + format_number(r_max_nm) +
               " nm (it does not rise again towards a second peak); raise r_max");
 }
 

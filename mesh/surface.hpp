@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 
 namespace erythro::mesh {
 

@@ -6,8 +6,9 @@
 #include <cstdio>
 #include <string>
 
+#include "base/error.hpp"
+#include "base/format.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 #include "minimizers/hessian_factor.hpp"
 
 namespace erythro::minimizers {
@@ -17,12 +18,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
 }
 
 // The RMS distance of the junctions from their centroid (nm).
@@ -101,8 +96,8 @@ Certificate certify(const Problem& problem, const Eigen::VectorXd& x, const Eige
     if ((factored = F.factorize(H, shift, Q))) break;
   c.factorizations = F.factorizations() - factorizations_before;
   if (!factored)
-    return done(Minimum::unverified,
-                "no shift up to " + num(cap) + " pN/nm makes the shifted Hessian factorizable");
+    return done(Minimum::unverified, "no shift up to " + format_number(cap, 3) +
+                                         " pN/nm makes the shifted Hessian factorizable");
   c.shift = shift;
   StabilityOptions so;
   so.rigid = o.rigid;
@@ -119,7 +114,8 @@ Certificate certify(const Problem& problem, const Eigen::VectorXd& x, const Eige
       c.mode = e.vectors.col(0);
     } catch (const Error&) {
     }
-    return done(Minimum::saddle, std::to_string(negative) + " eigenvalue(s) below -" + num(shift) +
+    return done(Minimum::saddle, std::to_string(negative) + " eigenvalue(s) below -" +
+                                     format_number(shift, 3) +
                                      " pN/nm (inertia of the shifted Hessian)");
   }
   // Every eigenvalue is above -shift; the lowest, by Lanczos around -shift.
@@ -136,7 +132,7 @@ Certificate certify(const Problem& problem, const Eigen::VectorXd& x, const Eige
   }
   std::string note;
   if (shift == c.threshold) {
-    note = "inertia: no non-rigid eigenvalue below -" + num(c.threshold) + " pN/nm";
+    note = "inertia: no non-rigid eigenvalue below -" + format_number(c.threshold, 3) + " pN/nm";
     c.correction = -F.solve_projected(g);
   } else {
     // A Rayleigh quotient below -tau proves a saddle (v^T P H P v >= lambda_min for any unit v);
@@ -144,11 +140,11 @@ Certificate certify(const Problem& problem, const Eigen::VectorXd& x, const Eige
     // between -shift and -tau.
     if (c.lowest_eigenvalue < -c.threshold)
       return done(Minimum::saddle, "Lanczos: lowest non-rigid eigenvalue " +
-                                       num(c.lowest_eigenvalue) + " pN/nm below -" +
-                                       num(c.threshold));
-    note = "Lanczos: lowest non-rigid eigenvalue " + num(c.lowest_eigenvalue) +
+                                       format_number(c.lowest_eigenvalue, 3) + " pN/nm below -" +
+                                       format_number(c.threshold, 3));
+    note = "Lanczos: lowest non-rigid eigenvalue " + format_number(c.lowest_eigenvalue, 3) +
            " pN/nm (S + tau I is not positive definite; the inertia bounds the spectrum by -" +
-           num(shift) + " only)";
+           format_number(shift, 3) + " only)";
     c.correction = -projected_cg(H, Q, c.threshold, F, g);
   }
   return done(Minimum::verified, note);
@@ -280,8 +276,8 @@ Report minimize_certified(const Problem& problem, Eigen::VectorXd& x, const Mini
     total.rigid_modes = c.rigid_modes;
     if (o.log)
       o.log(std::string(to_string(c.minimum)) + " (" + c.note + "; lowest eigenvalue " +
-            num(c.lowest_eigenvalue) + " pN/nm, threshold -" + num(c.threshold) + ", " +
-            num(c.wall_s) + " s)");
+            format_number(c.lowest_eigenvalue, 3) + " pN/nm, threshold -" +
+            format_number(c.threshold, 3) + ", " + format_number(c.wall_s, 3) + " s)");
     if (c.minimum == Minimum::unverified) return finish();
     if (c.minimum == Minimum::saddle) {
       const bool stuck = escapes >= o.max_escapes || c.mode.size() == 0 ||
@@ -317,8 +313,9 @@ Report minimize_certified(const Problem& problem, Eigen::VectorXd& x, const Mini
     }
     if (refinements >= o.max_refinements) {
       total.stop = StopReason::max_iterations;
-      total.message = "the error estimates stay above the accuracy asked, by " + num(worst) +
-                      "x, after " + std::to_string(refinements) + " refinements";
+      total.message = "the error estimates stay above the accuracy asked, by " +
+                      format_number(worst, 3) + "x, after " + std::to_string(refinements) +
+                      " refinements";
       return finish();
     }
     // Tighter: the residual by the factor the estimates are off (errors of a first-order
@@ -330,7 +327,8 @@ Report minimize_certified(const Problem& problem, Eigen::VectorXd& x, const Mini
     tol.decrement_kBT *= 0.3;
     ++refinements;
     if (o.log)
-      o.log("the error estimates are " + num(worst) + "x the accuracy asked; minimizing further");
+      o.log("the error estimates are " + format_number(worst, 3) +
+            "x the accuracy asked; minimizing further");
   }
 }
 

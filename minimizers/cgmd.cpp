@@ -10,8 +10,9 @@
 #include <fstream>
 #include <random>
 
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
+#include "base/format.hpp"
 
 namespace erythro::minimizers {
 
@@ -37,12 +38,6 @@ class HessianOp {
   const core::Hessian& H_;
 };
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-
 }  // namespace
 
 double largest_hessian_eigenvalue(const Problem& problem, const Eigen::VectorXd& x) {
@@ -66,7 +61,7 @@ double largest_hessian_eigenvalue(const Problem& problem, const Eigen::VectorXd&
 double cgmd_time_step(const Problem& problem, const Eigen::VectorXd& x, const CgmdSettings& s) {
   if (s.dt_ns > 0) return s.dt_ns;
   if (!(s.omega_dt > 0 && s.omega_dt <= 0.3))
-    throw Error("cgmd: omega_dt = " + fmt(s.omega_dt) +
+    throw Error("cgmd: omega_dt = " + format_number(s.omega_dt, 4) +
                 " is outside (0, 0.3]: the Gear integrator is unstable beyond omega dt = 0.32");
   const double omega_max =
       std::sqrt(largest_hessian_eigenvalue(problem, x) / (s.mass_Da * kPnNs2PerNmPerDalton));
@@ -77,7 +72,7 @@ namespace {
 
 void check_settings(const CgmdSettings& s) {
   auto bad = [](const char* what, double v, const char* rule) {
-    throw Error(std::string("cgmd: ") + what + " = " + fmt(v) + " must be " + rule);
+    throw Error(std::string("cgmd: ") + what + " = " + format_number(v, 4) + " must be " + rule);
   };
   if (!(s.mass_Da > 0 && std::isfinite(s.mass_Da))) bad("mass_Da", s.mass_Da, "positive");
   if (!(s.temperature_K >= 0 && std::isfinite(s.temperature_K)))
@@ -176,7 +171,7 @@ bool Cgmd::step() {
   const std::string at = "step " + std::to_string(state_.step + 1) + ": ";
   if (!std::isfinite(e)) {
     failure_ = at + "the predicted positions left the energy's domain (" +
-               problem_.describe_infeasibility(trial_.col(0)) + "); dt = " + fmt(dt) +
+               problem_.describe_infeasibility(trial_.col(0)) + "); dt = " + format_number(dt, 4) +
                " ns is too large for this run, or the loads pull the network apart";
     return false;
   }
@@ -203,8 +198,9 @@ bool Cgmd::step() {
   }
   const double ke = 0.5 * mass_ * trial_.col(1).squaredNorm() / (dt * dt);
   if (!std::isfinite(ke) || e + ke > energy_limit_) {
-    failure_ = at + "the energy blew up (kinetic + potential " + fmt(e + ke) + " pN nm, limit " +
-               fmt(energy_limit_) + "): dt = " + fmt(dt) +
+    failure_ = at + "the energy blew up (kinetic + potential " + format_number(e + ke, 4) +
+               " pN nm, limit " + format_number(energy_limit_, 4) +
+               "): dt = " + format_number(dt, 4) +
                " ns is too large for the stiffest mode; use a smaller omega_dt or dt";
     return false;
   }

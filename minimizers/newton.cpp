@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
+#include "base/error.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 
 namespace erythro::minimizers {
 

@@ -11,7 +11,8 @@
 #include <random>
 #include <string>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
+#include "base/format.hpp"
 #include "minimizers/hessian_factor.hpp"
 
 namespace erythro::minimizers {
@@ -19,12 +20,6 @@ namespace erythro::minimizers {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
 
 // The shift-inverted operator, in Spectra's interface: op(b) = P (P H P - sigma I)^-1 P b on
 // range(P), P = I - Q Q^T (see stability.hpp), through a HessianFactor of H - sigma I.
@@ -152,7 +147,7 @@ Eigenpairs lowest_eigenpairs(const Problem& problem, const Eigen::VectorXd& x, i
   for (int attempt = 0; attempt < o.max_shift_tries; ++attempt, sigma *= 10)
     if ((below = factor.factorize(H, -sigma, Q) && factor.negative_eigenvalues() == 0)) break;
   if (!below)
-    throw Error("stability: no shift down to " + num(sigma / 10) +
+    throw Error("stability: no shift down to " + format_number(sigma / 10, 3) +
                 " pN/nm lies below the spectrum with a positive-definite S - sigma I (" +
                 std::to_string(factor.factorizations()) + " factorizations)");
   out = lanczos_lowest(H, factor, Q, count, o);
@@ -191,8 +186,8 @@ Eigenpairs lanczos_lowest(const core::Hessian& H, const HessianFactor& factor,
   if (eigs.info() != Spectra::CompInfo::Successful)
     throw Error("stability: Lanczos converged " + std::to_string(converged) + " of " +
                 std::to_string(count) + " eigenpairs in " + std::to_string(o.max_restarts) +
-                " restarts (shift " + num(sigma) + " pN/nm, tolerance " + num(o.tolerance) +
-                "); try a larger ncv");
+                " restarts (shift " + format_number(sigma, 3) + " pN/nm, tolerance " +
+                format_number(o.tolerance, 3) + "); try a larger ncv");
 
   // Rayleigh-Ritz on the span of the Lanczos vectors: re-orthonormalized (a zero mode next to
   // sigma makes the inverted spectrum span many decades, and the other Ritz vectors lose

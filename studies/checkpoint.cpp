@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 
 namespace erythro::studies {
 

@@ -9,10 +9,10 @@
 #include <random>
 #include <sstream>
 
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
 #include "core/energy.hpp"
 #include "core/moduli.hpp"
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "minimizers/stability.hpp"

@@ -6,46 +6,21 @@
 #include <fstream>
 #include <sstream>
 
-#include "mesh/csv.hpp"
-#include "mesh/error.hpp"
+#include "base/csv.hpp"
+#include "base/error.hpp"
 
 namespace erythro::studies {
 
 std::vector<TweezersPoint> read_tweezers_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the experiment file");
-  std::string line;
-  if (!std::getline(in, line)) throw Error(path + ": empty file, expected a CSV header");
-  const std::vector<std::string> header = split_csv_line(line);
-  const std::array<const char*, 5> names = {"force_pN", "axial_um", "axial_err_um", "transverse_um",
-                                            "transverse_err_um"};
-  std::array<size_t, 5> col{};
-  for (size_t k = 0; k < names.size(); ++k) {
-    const auto it = std::find(header.begin(), header.end(), names[k]);
-    if (it == header.end()) throw Error(path + ":1: the header has no column '" + names[k] + "'");
-    col[k] = static_cast<size_t>(it - header.begin());
-  }
+  const std::vector<CsvRow> rows = read_numeric_csv(
+      path, {"force_pN", "axial_um", "axial_err_um", "transverse_um", "transverse_err_um"},
+      "the experiment file");
+  if (rows.empty()) throw Error(path + ": no data rows");
   std::vector<TweezersPoint> points;
-  for (int number = 2; std::getline(in, line); ++number) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> cells = split_csv_line(line);
-    std::array<double, 5> v{};
-    for (size_t k = 0; k < names.size(); ++k) {
-      const std::string where = path + ":" + std::to_string(number) + ": ";
-      if (col[k] >= cells.size())
-        throw Error(where + "the row has no value for '" + names[k] + "'");
-      size_t used = 0;
-      try {
-        v[k] = std::stod(cells[col[k]], &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != cells[col[k]].size() || !std::isfinite(v[k]))
-        throw Error(where + "'" + cells[col[k]] + "' is not a number (" + names[k] + ")");
-    }
+  for (const CsvRow& r : rows) {
+    const std::vector<double>& v = r.values;
     points.push_back({v[0], v[1], v[2], v[3], v[4]});
   }
-  if (points.empty()) throw Error(path + ": no data rows");
   return points;
 }
 

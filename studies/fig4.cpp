@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <iostream>
 
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
 #include "core/moduli.hpp"
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "studies/network.hpp"

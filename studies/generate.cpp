@@ -7,10 +7,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
 #include "core/moduli.hpp"
 #include "core/parameters.hpp"
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "mesh/network_stats.hpp"

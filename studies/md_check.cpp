@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <sstream>
 
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
 #include "core/energy.hpp"
 #include "core/units.hpp"
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
 #include "minimizers/fire.hpp"
 #include "studies/md.hpp"
 #include "studies/relax.hpp"

@@ -5,7 +5,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
+#include "base/format.hpp"
 #include "studies/scene.hpp"
 
 namespace erythro::studies {
@@ -14,13 +15,11 @@ namespace {
 const std::vector<std::string> kUnits = {"nm", "um", "m"};
 
 // Measured values to 4 digits, parameters (L0, Lmax: given, not measured) to 6.
-std::string num(double v, int digits = 4) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*g", digits, v);
-  return b;
+std::string num(double v) {
+  return format_number(v, 4);
 }
 std::string param(double v) {
-  return num(v, 6);
+  return format_number(v);
 }
 
 const char* const kSkip = " (--skip-scale-check proceeds anyway)";

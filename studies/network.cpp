@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "studies/generate.hpp"

@@ -5,9 +5,9 @@
 #include <optional>
 #include <sstream>
 
+#include "base/error.hpp"
 #include "core/link_laws.hpp"
 #include "core/link_table.hpp"
-#include "mesh/error.hpp"
 #include "studies/settings.hpp"
 
 namespace erythro::studies {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "mesh/self_intersection.hpp"
 #include "minimizers/certify.hpp"
 #include "minimizers/fire.hpp"

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
 #include "mesh/io.hpp"
 #include "studies/network.hpp"
 

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "base/error.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 #include "studies/parameter_settings.hpp"
 
 namespace erythro::studies {

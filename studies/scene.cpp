@@ -10,7 +10,7 @@
 #include <functional>
 #include <sstream>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 
 namespace erythro::studies {
 

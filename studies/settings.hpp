@@ -14,7 +14,8 @@
 #include <variant>
 #include <vector>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
+#include "base/format.hpp"
 #include "studies/scene.hpp"
 
 namespace erythro::studies {
@@ -52,9 +53,7 @@ struct Setting {
 namespace detail {
 // A number as messages and docs show it: "200", "1e-07".
 inline std::string shown(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
+  return format_number(v);
 }
 // "a, b or c" (`last` " or "), or "a, b, c" (`last` ", ").
 inline std::string joined(const std::vector<std::string>& names, const char* last) {

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <sstream>
 
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
 #include "studies/checkpoint.hpp"
 #include "studies/experiment.hpp"
 #include "studies/interrupt.hpp"

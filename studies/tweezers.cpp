@@ -7,8 +7,8 @@
 #include <limits>
 #include <sstream>
 
-#include "mesh/atomic_file.hpp"
-#include "mesh/error.hpp"
+#include "base/atomic_file.hpp"
+#include "base/error.hpp"
 #include "mesh/io.hpp"
 #include "studies/checkpoint.hpp"
 #include "studies/interrupt.hpp"

@@ -16,6 +16,7 @@ function(erythro_tests folder)
   endforeach()
 endfunction()
 
+erythro_tests(base erythro_base)
 erythro_tests(mesh erythro_mesh OpenMP::OpenMP_CXX)
 erythro_tests(core erythro_core)
 erythro_tests(minimizers erythro_minimizers)

@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 
 namespace erythro::python {
 

@@ -5,10 +5,10 @@
 #include <memory>
 #include <mutex>
 
+#include "base/error.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "inputs.hpp"
-#include "mesh/error.hpp"
 #include "studies/report.hpp"
 
 namespace erythro::python {

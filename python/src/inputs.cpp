@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "mesh/io.hpp"
 
 namespace erythro::python {

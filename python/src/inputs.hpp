@@ -5,9 +5,9 @@
 #include <string>
 #include <variant>
 
+#include "base/error.hpp"
 #include "convert.hpp"
 #include "core/energy.hpp"
-#include "mesh/error.hpp"
 #include "mesh/surface.hpp"
 #include "studies/mesh_units.hpp"
 #include "studies/network.hpp"

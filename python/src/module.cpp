@@ -5,10 +5,10 @@
 #include <csignal>
 #include <mutex>
 
+#include "base/error.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "inputs.hpp"
-#include "mesh/error.hpp"
 #include "mesh/io.hpp"
 #include "studies/interrupt.hpp"
 #include "studies/network.hpp"

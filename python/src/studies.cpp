@@ -8,10 +8,10 @@
 #include <iostream>
 #include <random>
 
+#include "base/error.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "inputs.hpp"
-#include "mesh/error.hpp"
 #include "mesh/io.hpp"
 #include "studies/deflation.hpp"
 #include "studies/experiment.hpp"

@@ -7,9 +7,9 @@
 #include <cstdio>
 #include <random>
 
+#include "base/error.hpp"
 #include "core/energy.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "tests/core/networks.hpp"
 

@@ -14,12 +14,12 @@
 #include <numeric>
 #include <random>
 
+#include "base/error.hpp"
 #include "core/energy.hpp"
 #include "core/link_laws.hpp"
 #include "core/link_table.hpp"
 #include "core/moduli.hpp"
 #include "core/units.hpp"
-#include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "tests/core/networks.hpp"
 #include "tests/temp_path.hpp"

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
+#include "base/error.hpp"
 #include "core/energy.hpp"
 #include "core/moduli.hpp"
-#include "mesh/error.hpp"
 
 using erythro::core::homogenized_moduli;
 using erythro::core::Moduli;

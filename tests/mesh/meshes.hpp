@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "mesh/io.hpp"
 
 namespace erythro::mesh::testing {

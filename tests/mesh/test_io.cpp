@@ -14,7 +14,7 @@
 #include <regex>
 #include <sstream>
 
-#include "mesh/atomic_file.hpp"
+#include "base/atomic_file.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "meshes.hpp"

@@ -15,7 +15,7 @@
 #include <regex>
 #include <sstream>
 
-#include "mesh/csv.hpp"
+#include "base/csv.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/network_stats.hpp"
 #include "meshes.hpp"

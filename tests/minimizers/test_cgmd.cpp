@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "base/error.hpp"
 #include "core/energy.hpp"
-#include "mesh/error.hpp"
 #include "minimizers/cgmd.hpp"
 #include "minimizers/fire.hpp"
 #include "minimizers/newton.hpp"

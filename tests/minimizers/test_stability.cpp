@@ -10,8 +10,8 @@
 #include <cstdio>
 #include <random>
 
+#include "base/error.hpp"
 #include "core/energy.hpp"
-#include "mesh/error.hpp"
 #include "mesh/generators.hpp"
 #include "minimizers/newton.hpp"
 #include "minimizers/stability.hpp"

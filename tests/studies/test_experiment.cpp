@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "studies/experiment.hpp"
 #include "tests/temp_path.hpp"
 
@@ -53,12 +53,12 @@ TEST(Experiment, ColumnsInAnyOrderAndBadRowsNamed) {
                 .find(":1: the header has no column 'axial_err_um'"),
             std::string::npos);
   EXPECT_NE(error_of(write_temp("bad.csv", h + "1,2,3,4,5\n1,2x,3,4,5\n"))
-                .find("bad.csv:3: '2x' is not a number (axial_um)"),
+                .find("bad.csv:3: '2x' is not a finite number (axial_um)"),
             std::string::npos);
   EXPECT_NE(error_of(write_temp("short.csv", h + "1,2,3\n"))
                 .find(":2: the row has no value for 'transverse_um'"),
             std::string::npos);
-  EXPECT_NE(error_of(write_temp("nan.csv", h + "1,nan,3,4,5\n")).find("is not a number"),
+  EXPECT_NE(error_of(write_temp("nan.csv", h + "1,nan,3,4,5\n")).find("is not a finite number"),
             std::string::npos);
   EXPECT_NE(error_of(write_temp("empty.csv", h)).find("no data rows"), std::string::npos);
   EXPECT_NE(error_of("/nonexistent/x.csv").find("cannot open"), std::string::npos);

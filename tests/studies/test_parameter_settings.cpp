@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 #include "studies/deflation.hpp"
 #include "studies/fig4.hpp"
 #include "studies/parameter_settings.hpp"

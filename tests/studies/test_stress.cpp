@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <random>
 
+#include "base/error.hpp"
 #include "core/energy.hpp"
-#include "mesh/error.hpp"
 #include "studies/network.hpp"
 #include "studies/relax.hpp"
 #include "studies/tweezers.hpp"

@@ -1,4 +1,4 @@
-#include "mesh/atomic_file.hpp"
+#include "base/atomic_file.hpp"
 
 #include <unistd.h>
 
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <locale>
 
-#include "mesh/error.hpp"
+#include "base/error.hpp"
 
 namespace erythro {
 namespace {
