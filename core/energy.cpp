@@ -59,9 +59,12 @@ Energy::Energy(const mesh::Topology& topology, const Parameters& params,
   set(Term::volume, p.scale_volume > 0 && p.k_volume > 0);
   set(Term::load, !loads_.empty());
 
-  area_desired_ = p.area_desired_nm2 ? *p.area_desired_nm2 : mesh::total_area(topology, reference);
-  volume_desired_ =
-      p.volume_desired_nm3 ? *p.volume_desired_nm3 : mesh::enclosed_volume(topology, reference);
+  surface_ = kernels::surface_constraint(
+      p.scale_surface * p.k_surface, units::kBT, p.L0_nm,
+      p.area_desired_nm2 ? *p.area_desired_nm2 : mesh::total_area(topology, reference));
+  volume_ = kernels::volume_constraint(
+      p.scale_volume * p.k_volume, units::kBT, p.L0_nm,
+      p.volume_desired_nm3 ? *p.volume_desired_nm3 : mesh::enclosed_volume(topology, reference));
   kBT_over_p_ = units::kBT / p.p_nm;
   law_ = make_link_law(p);
   law_term_ = law_.force_scaled(p.scale_wlc);
@@ -247,7 +250,7 @@ double hinge_weight_sum(const Context& k, int l0, int l1) {
   const double* tri = k.tri;
   double w = 0;
   for (int h = l0; h < l1; ++h)
-    w += 0.25 / (tri[4 * k.hinges[h].alpha + 3] * tri[4 * k.hinges[h].beta + 3]);
+    w += kernels::eq15_weight(tri[4 * k.hinges[h].alpha + 3], tri[4 * k.hinges[h].beta + 3]);
   return w;
 }
 
@@ -360,7 +363,7 @@ inline LinkSums links_and_hinges(const Context& k, const LinkTerm& link_term, in
             kernels::hinge_bending(k.k_bend, k.cos_t0, k.sin_t0, ang.cos_theta, ang.sin_theta, dE);
         double weight = 1.0;
         if (eq15) {
-          const double w = 0.25 / (inv_a * inv_b);  // A_alpha A_beta
+          const double w = kernels::eq15_weight(inv_a, inv_b);  // A_alpha A_beta
           k.hinge_bend[i] = bend;
           s.b15 += bend * w;
           weight = scale15 * w;
@@ -428,20 +431,19 @@ LinkSums links_and_hinges(const Context& k, int l0, int l1, Vec3* __restrict g, 
 }
 
 // Pass 3, Eq. 15 only: the dependence of its weights w_h = A_alpha A_beta and their mean on
-// the areas, (H/W) sum_h (b_h - B/W) grad w_h, gathered per plaquette over its three hinges.
+// the areas, sum_h dF/dw_h grad w_h, gathered per plaquette over its three hinges.
 void eq15_weight_gradient(const Context& k, int t0, int t1, Vec3* __restrict g, int wlo,
-                          double mean15, double scale15) {
+                          const kernels::Eq15Normalization& eq15) {
   const Vec3* __restrict x = k.x;
   const double* __restrict tri = k.tri;
   const mesh::Triangle* tris = k.tris;
   for (int t = t0; t < t1; ++t) {
-    double sum = 0;
+    double dF_dA = 0;
     for (int l : k.tri_links[t]) {
       const mesh::Hinge& h = k.hinges[l];
       const int other = h.alpha == t ? h.beta : h.alpha;
-      sum += (k.hinge_bend[l] - mean15) * 0.5 / tri[4 * other + 3];
+      dF_dA += eq15.dF_dweight(k.hinge_bend[l]) * kernels::eq15_weight_dA(tri[4 * other + 3]);
     }
-    const double dF_dA = scale15 * sum;
     const auto& f = tris[t];
     const Vec3 n = tri[4 * t + 3] * Vec3(tri[4 * t], tri[4 * t + 1], tri[4 * t + 2]);
     const Vec3 x0 = at(x, f[0]), x1 = at(x, f[1]), x2 = at(x, f[2]);
@@ -509,7 +511,8 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
   std::array<TriangleSums, kChunks> tsum;
   std::array<LinkSums, kChunks> lsum;
   std::array<double, kChunks> wsum{};
-  double area = 0, volume = 0, c_surf = 0, c_vol = 0, W15 = 0, B15 = 0;
+  double area = 0, volume = 0, c_surf = 0, c_vol = 0;
+  kernels::Eq15Normalization eq15{double(nl), 0.0};
   TriangleCoefficients tc;
   bool feasible = true;
   const int threads = nv > 2000 ? threads_ : 1;
@@ -527,13 +530,8 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
           volume += tsum[c].volume;
           feasible = feasible && !tsum[c].bad;
         }
-        const double kBT = units::kBT, L0 = params_.L0_nm;
-        if (on_surf)
-          c_surf = params_.scale_surface * params_.k_surface * kBT * (area - area_desired_) /
-                   (L0 * L0 * area_desired_);
-        if (on_vol)
-          c_vol = params_.scale_volume * params_.k_volume * kBT * (volume - volume_desired_) /
-                  (L0 * L0 * L0 * volume_desired_);
+        if (on_surf) c_surf = surface_.dF_dQ(area);
+        if (on_vol) c_vol = volume_.dF_dQ(volume);
         tc = {k.on_plaq || on_surf || on_vol, c_surf, c_vol};
       }
     }
@@ -541,9 +539,9 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
 #pragma omp for schedule(static)
       for (int c = 0; c < kChunks; ++c) wsum[c] = hinge_weight_sum(k, chunks_[c].l0, chunks_[c].l1);
 #pragma omp single
-      for (int c = 0; c < kChunks; ++c) W15 += wsum[c];
+      for (int c = 0; c < kChunks; ++c) eq15.W += wsum[c];
     }
-    const double scale15 = k.eq15 ? double(nl) / W15 : 1.0;  // H / W of Eq. 15
+    const double scale15 = k.eq15 ? eq15.dF_dB() : 1.0;  // H / W of Eq. 15
 
     if (feasible && (k.on_wlc || k.on_bend || want_grad)) {  // links, hinges, plaquette gradients
 #pragma omp for schedule(static)
@@ -555,16 +553,15 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
 #pragma omp single
       for (int c = 0; c < kChunks; ++c) {
         feasible = feasible && !lsum[c].bad;
-        B15 += lsum[c].b15;
+        eq15.B += lsum[c].b15;
       }
     }
 
     if (feasible && want_grad && k.eq15) {
-      const double mean15 = B15 / W15;
 #pragma omp for schedule(static)
       for (int c = 0; c < kChunks; ++c)
         eq15_weight_gradient(k, chunks_[c].t0, chunks_[c].t1, s_.grad[c].data(), chunks_[c].wlo,
-                             mean15, scale15);
+                             eq15);
     }
 
     // Reduction of the chunk windows in fixed chunk order.
@@ -592,19 +589,12 @@ EnergyTerms Energy::evaluate(const mesh::Points& xm, mesh::Points* gradient) con
     e.value[int(Term::bending)] += lsum[c].bending;
   }
   e.value[int(Term::plaquette)] *= params_.scale_plaquette;
-  if (k.eq15) e.value[int(Term::bending)] = double(nl) * B15 / W15;
-  const double kBT = units::kBT, L0 = params_.L0_nm;
-  if (on_surf)
-    e.value[int(Term::surface)] = params_.scale_surface * params_.k_surface * kBT *
-                                  (area - area_desired_) * (area - area_desired_) /
-                                  (2 * L0 * L0 * area_desired_);
-  if (on_vol)
-    e.value[int(Term::volume)] = params_.scale_volume * params_.k_volume * kBT *
-                                 (volume - volume_desired_) * (volume - volume_desired_) /
-                                 (2 * L0 * L0 * L0 * volume_desired_);
+  if (k.eq15) e.value[int(Term::bending)] = eq15.energy();
+  if (on_surf) e.value[int(Term::surface)] = surface_.energy(area);
+  if (on_vol) e.value[int(Term::volume)] = volume_.energy(volume);
   for (const auto& l : loads_) {
-    e.value[int(Term::load)] -= l.force.dot(xm.col(l.vertex));
-    if (want_grad) gradient->col(l.vertex) -= l.force;
+    e.value[int(Term::load)] += kernels::dead_load(l.force, xm.col(l.vertex));
+    if (want_grad) gradient->col(l.vertex) -= l.force;  // d(-f.x)/dx
   }
   if (!std::isfinite(e.total())) e.feasible = false;
   return e;
@@ -616,22 +606,13 @@ namespace erythro::core {
 
 std::vector<PointLoad> tweezers_loads(const mesh::Points& x, double total_force_pN,
                                       double fraction) {
-  const int n = static_cast<int>(x.cols());
-  const int count = static_cast<int>(std::lround(fraction * n));
-  if (!(fraction > 0 && fraction <= 0.5) || count < 1)
-    throw Error("tweezers load: fraction " + std::to_string(fraction) + " of " + std::to_string(n) +
-                " vertices selects no vertex");
+  const kernels::TweezersGrip grip = kernels::tweezers_grip(x, fraction);
   if (!std::isfinite(total_force_pN))
     throw Error("tweezers load: the force is not a finite number");
-  std::vector<int> order(n);
-  for (int i = 0; i < n; ++i) order[i] = i;
-  // Ties broken by index, so the choice is reproducible.
-  std::sort(order.begin(), order.end(),
-            [&](int a, int b) { return x(0, a) != x(0, b) ? x(0, a) < x(0, b) : a < b; });
+  const double f = grip.force_per_vertex(total_force_pN);
   std::vector<PointLoad> loads;
-  const double f = total_force_pN / count;
-  for (int i = 0; i < count; ++i) loads.push_back({order[n - 1 - i], {f, 0, 0}});
-  for (int i = 0; i < count; ++i) loads.push_back({order[i], {-f, 0, 0}});
+  for (int v : grip.plus) loads.push_back({v, {f, 0, 0}});
+  for (int v : grip.minus) loads.push_back({v, {-f, 0, 0}});
   return loads;
 }
 

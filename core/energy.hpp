@@ -71,8 +71,8 @@ class Energy {
   bool active(Term t) const { return active_[static_cast<int>(t)]; }
   const Parameters& parameters() const { return params_; }
   const mesh::Topology& topology() const { return *topology_; }
-  double area_desired() const { return area_desired_; }
-  double volume_desired() const { return volume_desired_; }
+  double area_desired() const { return surface_.desired; }
+  double volume_desired() const { return volume_.desired; }
   const std::vector<PointLoad>& loads() const { return loads_; }
   // Largest feasible length of link i under its law (the WLC's contour length Lmax, or
   // s_i Lmax with Reference::per_link); the energy is +inf at and beyond it.
@@ -91,7 +91,7 @@ class Energy {
   Parameters params_;
   std::vector<PointLoad> loads_;
   std::array<bool, kNumTerms> active_{};
-  double area_desired_ = 0, volume_desired_ = 0;
+  kernels::TotalConstraint surface_{}, volume_{};  // Eqs. 3 and 2, scales applied
   double kBT_over_p_ = 0, lmax_ = 0, Cq_ = 0, k_bend_ = 0, cos_t0_ = 1, sin_t0_ = 0;
   kernels::AnyLinkLaw law_;       // the law at reference length L0
   kernels::AnyLinkLaw law_term_;  // ... scaled by scale_wlc: what evaluate() sums
@@ -123,9 +123,10 @@ class Energy {
 
 namespace erythro::core {
 
-// The paper's optical-tweezers load (Figs. 6-8): the N+ = fraction*N vertices with the largest
-// x and the N- = fraction*N with the smallest x (in `x`, the start) carry +F/N+ and -F/N- along
-// x; F is the total force in pN. Throws if fraction*N < 1.
+// The paper's optical-tweezers load (Figs. 6-8) as point loads: the grip of
+// kernels::tweezers_grip (the N+ = fraction*N vertices with the largest x and the N- with the
+// smallest, in `x`, the start) carries +F/N+ and -F/N- along x; F is the total force in pN.
+// Throws if fraction*N < 1 or F is not finite.
 std::vector<PointLoad> tweezers_loads(const mesh::Points& x, double total_force_pN,
                                       double fraction = 0.05);
 

@@ -7,7 +7,6 @@
 #include <cmath>
 
 #include "core/energy.hpp"
-#include "core/units.hpp"
 #include "mesh/error.hpp"
 
 namespace erythro::core {
@@ -93,9 +92,9 @@ void scatter(const HessianPattern& p, double* val, const std::array<int, K>& ver
     }
 }
 
-// Area, unit normal and area gradients of every plaquette.
+// Area, 1/|N| = 1/(2A), unit normal and area gradients of every plaquette.
 struct Plaquette {
-  double A;
+  double A, inv_n;
   V3 n, N;
   std::array<V3, 3> gA;  // dA/dx_k
 };
@@ -126,6 +125,7 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
     const double nn = q.N.norm();
     if (!(nn > 0 && std::isfinite(nn))) return false;
     q.A = 0.5 * nn;
+    q.inv_n = 1.0 / nn;
     q.n = q.N / nn;
     for (int k = 0; k < 3; ++k) {
       q.gA[k] = kernels::area_gradient(q.n, X(f[(k + 1) % 3]), X(f[(k + 2) % 3]));
@@ -137,17 +137,12 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
   }
 
   const Parameters& p = params_;
-  const double kBT = units::kBT, L0 = p.L0_nm;
   const bool on_surf = active(Term::surface), on_vol = active(Term::volume),
              on_plaq = active(Term::plaquette), on_wlc = active(Term::wlc),
              on_bend = active(Term::bending);
   const bool eq15 = on_bend && p.bending == BendingModel::eq15;
-  const double c_surf = on_surf ? p.scale_surface * p.k_surface * kBT * (area - area_desired_) /
-                                      (L0 * L0 * area_desired_)
-                                : 0.0;
-  const double c_vol = on_vol ? p.scale_volume * p.k_volume * kBT * (volume - volume_desired_) /
-                                    (L0 * L0 * L0 * volume_desired_)
-                              : 0.0;
+  const double c_surf = on_surf ? surface_.dF_dQ(area) : 0.0;  // Eq. 3
+  const double c_vol = on_vol ? volume_.dF_dQ(volume) : 0.0;     // Eq. 2
 
   // Links (the link law; Eq. 9 by default): d2V/dxa2 = V'' u u^T + (V'/L)(I - u u^T); blocks
   // +K at (a,a), (b,b), -K at (a,b). The convex kind clamps both V'' and V'/L at 0 (the WLC,
@@ -185,7 +180,7 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
       if (on_plaq) {
         const double C = Cq_per_triangle_.empty() ? Cq_ : Cq_per_triangle_[t];
         a += p.scale_plaquette * kernels::plaquette_dE_dA(C, p.q, 1.0 / q.A);
-        b = p.scale_plaquette * p.q * (p.q + 1.0) * C * std::pow(q.A, -p.q - 2.0);
+        b = p.scale_plaquette * kernels::plaquette_d2E_dA2(C, p.q, 1.0 / q.A);
       }
       Eigen::Matrix<double, 9, 1> g;
       for (int k = 0; k < 3; ++k) g.segment<3>(3 * k) = q.gA[k];
@@ -213,7 +208,7 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
       V12 gtheta;
     };
     std::vector<HingeLocal> hl(nl);
-    double B = 0, W = 0;
+    kernels::Eq15Normalization eq{double(nl), 0.0};
     for (int i = 0; i < nl; ++i) {
       const auto& h = top.hinges()[i];
       const V3 xa = X(h.a), xb = X(h.b), xc = X(h.c), xd = X(h.d);
@@ -221,21 +216,18 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
           kernels::hinge_angle(xa, xb, xc, xd, pl[h.alpha].N, pl[h.beta].N);
       const kernels::HingeGradient g = kernels::hinge_gradient(ang, pl[h.alpha].N, pl[h.beta].N);
       HingeLocal& L = hl[i];
-      L.b = kernels::hinge_bending(k_bend_, cos_t0_, sin_t0_, ang.cos_theta, ang.sin_theta, L.dE);
-      // d2E/dtheta2 = k cos(theta - theta0).
-      L.d2E = k_bend_ * (ang.cos_theta * cos_t0_ + ang.sin_theta * sin_t0_);
+      L.b = kernels::hinge_bending(k_bend_, cos_t0_, sin_t0_, ang.cos_theta, ang.sin_theta, L.dE,
+                                   &L.d2E);
       const Vec3* gv[4] = {&g.a, &g.b, &g.c, &g.d};
       for (int v = 0; v < 4; ++v)
         for (int c = 0; c < 3; ++c) L.gtheta[3 * v + c] = (*gv[v])[c];
-      L.w = pl[h.alpha].A * pl[h.beta].A;
-      B += L.b * L.w;
-      W += L.w;
+      L.w = kernels::eq15_weight(pl[h.alpha].inv_n, pl[h.beta].inv_n);
+      eq.B += L.b * L.w;
+      eq.W += L.w;
     }
-    // Eq. 15: E = n B / W, B = sum_h b_h w_h, W = sum_h w_h, w_h = A_alpha A_beta. Then
-    //   d2E = (n/W) sum_h [w_h d2b_h + (b_h - B/W) d2w_h + db_h dw_h^T + dw_h db_h^T]
-    //       - (n/W^2)(dB dW^T + dW dB^T) + (2 n B / W^3) dW dW^T,
-    // the sum sparse, the rest a rank-two part with U = [dB, dW].
-    const double n = nl;
+    // Eq. 15 (kernels::Eq15Normalization): E = n B / W, B = sum_h b_h w_h, W = sum_h w_h. Then
+    //   d2E = sum_h [(n/W)(w_h d2b_h + db_h dw_h^T + dw_h db_h^T) + dE/dw_h d2w_h] + U C U^T,
+    // the sum sparse, U = [dB, dW] and C the second derivatives of E in (B, W).
     Eigen::VectorXd gB, gW;
     if (eq15) gB = gW = Eigen::VectorXd::Zero(3 * nv);
     for (int i = 0; i < nl; ++i) {
@@ -260,9 +252,12 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
           gAa.segment<3>(3 * ma[k]) = qa.gA[k];
           gAb.segment<3>(3 * mb[k]) = qb.gA[k];
         }
-        const V12 gw = qb.A * gAa + qa.A * gAb;
+        // dw_h = A_beta dA_alpha + A_alpha dA_beta.
+        const double dw_dAa = kernels::eq15_weight_dA(qb.inv_n),
+                     dw_dAb = kernels::eq15_weight_dA(qa.inv_n);
+        const V12 gw = dw_dAa * gAa + dw_dAb * gAb;
         const V12 gb = L.dE * L.gtheta;
-        const double scale = n / W;
+        const double scale = eq.dF_dB();
         m = (scale * L.w * (convex ? std::max(L.d2E, 0.0) : L.d2E)) * L.gtheta *
             L.gtheta.transpose();
         if (!convex) {
@@ -275,10 +270,10 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
           M12 d2w = gAa * gAb.transpose() + gAb * gAa.transpose();
           for (int k = 0; k < 3; ++k)
             for (int j = 0; j < 3; ++j) {
-              d2w.block<3, 3>(3 * ma[k], 3 * ma[j]) += qb.A * HAa[k][j];
-              d2w.block<3, 3>(3 * mb[k], 3 * mb[j]) += qa.A * HAb[k][j];
+              d2w.block<3, 3>(3 * ma[k], 3 * ma[j]) += dw_dAa * HAa[k][j];
+              d2w.block<3, 3>(3 * mb[k], 3 * mb[j]) += dw_dAb * HAb[k][j];
             }
-          m += scale * ((L.b - B / W) * d2w + gb * gw.transpose() + gw * gb.transpose());
+          m += eq.dF_dweight(L.b) * d2w + scale * (gb * gw.transpose() + gw * gb.transpose());
         }
         for (int v = 0; v < 4; ++v) {
           gB.segment<3>(3 * verts[v]) += L.w * gb.segment<3>(3 * v) + L.b * gw.segment<3>(3 * v);
@@ -288,8 +283,7 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
       scatter<4>(pat, val, verts, m);
     }
     if (eq15) {
-      Eigen::Matrix2d C;
-      C << 0, -n / (W * W), -n / (W * W), 2 * n * B / (W * W * W);
+      Eigen::Matrix2d C = eq.second_derivatives();
       Eigen::MatrixXd U(3 * nv, 2);
       U << gB, gW;
       if (convex) {
@@ -306,7 +300,7 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
     }
   }
 
-  // Surface and volume, Eqs. 2-3: rank-one parts k' gA gA^T and k' gV gV^T.
+  // Surface and volume, Eqs. 3 and 2: rank-one parts d2F/dA2 gA gA^T and d2F/dV2 gV gV^T.
   auto add_rank_one = [&](const Eigen::VectorXd& g, double coef) {
     const int k = static_cast<int>(H.U.cols());
     H.U.conservativeResize(3 * nv, k + 1);
@@ -316,9 +310,8 @@ bool Energy::hessian(const mesh::Points& x, Hessian& H, HessianKind kind) const 
     C(k, k) = coef;
     H.C = C;
   };
-  if (on_surf) add_rank_one(gArea, p.scale_surface * p.k_surface * kBT / (L0 * L0 * area_desired_));
-  if (on_vol)
-    add_rank_one(gVol, p.scale_volume * p.k_volume * kBT / (L0 * L0 * L0 * volume_desired_));
+  if (on_surf) add_rank_one(gArea, surface_.d2F_dQ2());
+  if (on_vol) add_rank_one(gVol, volume_.d2F_dQ2());
   return true;
 }
 

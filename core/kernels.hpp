@@ -1,13 +1,23 @@
 #pragma once
-// Element kernels of Eq. 1: one small function per term, from the same expressions for value
-// and gradient. The Energy sums them over the network; tests check each against finite
-// differences. Gradients are dF/dx (the force on a vertex is minus the gradient).
+// Element kernels of Eq. 1: one small function per term, from the same expressions for value,
+// gradient and second derivative. The Energy (core/energy.cpp) sums them over the network and
+// Energy::hessian (core/hessian.cpp) assembles their second derivatives by the chain rule; no
+// formula of the paper is written anywhere else, so a new term is one kernel here plus its
+// entry in the Energy. Tests (tests/core/test_kernels.cpp) check each against finite
+// differences and closed forms. Gradients are dF/dx (the force on a vertex is minus the
+// gradient). The terms, in the order of this file: links (Eq. 9; other laws in
+// core/link_laws.hpp), plaquettes (Eq. 7), the surface and volume constraints (Eqs. 2-3),
+// bending (Eqs. 4-5, and the weights of Eq. 15) and the dead loads of the optical tweezers.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "core/vec3.hpp"
+#include "mesh/error.hpp"
 
 namespace erythro::core::kernels {
 
@@ -89,6 +99,10 @@ inline double plaquette_energy(double C, double q, double A) {
 inline double plaquette_dE_dA(double C, double q, double inv_A) {
   return q == 1.0 ? -C * inv_A * inv_A : -q * C * std::pow(inv_A, q + 1.0);
 }
+// d2E/dA2 = q (q + 1) C_q / A^(q+2), positive: the plaquette term is convex in its area.
+inline double plaquette_d2E_dA2(double C, double q, double inv_A) {
+  return q * (q + 1.0) * C * std::pow(inv_A, q + 2.0);
+}
 
 // Enclosed-volume element (divergence theorem): Omega_alpha = (x_alpha . n_alpha) A_alpha / 3
 // = x0 . (x1 x x2) / 6. On a closed surface the fan of triangles around each vertex turns the
@@ -97,6 +111,30 @@ inline double plaquette_dE_dA(double C, double q, double inv_A) {
 // not depend on where the origin is.
 inline double volume_element(const Vec3& x0, const Vec3& x1, const Vec3& x2) {
   return x0.dot(x1.cross(x2)) * (1.0 / 6.0);
+}
+
+// Surface and volume constraints, Eqs. 3 and 2, as functions of the cell's total Q (the area
+// A_total = sum A_alpha, n = 2, or the volume Omega_total = sum Omega_alpha, n = 3):
+//   F = k (Q - Q_d)^2 kBT / (2 L0^n Q_d),  dF/dQ = k kBT (Q - Q_d) / (L0^n Q_d),
+//   d2F/dQ2 = k kBT / (L0^n Q_d).
+// L0 is the global parameter whatever the reference. F depends on the positions only through Q,
+// so its gradient is dF/dQ times the element gradients (dA_alpha/dx, N_alpha/6) and its Hessian
+// dF/dQ d2Q + d2F/dQ2 dQ dQ^T: the element part local, the rank-one part dense (core/hessian.hpp).
+struct TotalConstraint {
+  double k_kBT;        // k kBT, pN nm (with the term's scale)
+  double denominator;  // L0^n Q_d
+  double desired;      // Q_d
+  double energy(double Q) const { return k_kBT * (Q - desired) * (Q - desired) / (2 * denominator); }
+  double dF_dQ(double Q) const { return k_kBT * (Q - desired) / denominator; }
+  double d2F_dQ2() const { return k_kBT / denominator; }
+};
+// Eq. 3: k = k_surface (times its scale), Q_d = A_d in nm^2.
+inline TotalConstraint surface_constraint(double k, double kBT, double L0, double A_desired) {
+  return {k * kBT, L0 * L0 * A_desired, A_desired};
+}
+// Eq. 2: k = k_volume (times its scale), Q_d = Omega_d in nm^3.
+inline TotalConstraint volume_constraint(double k, double kBT, double L0, double V_desired) {
+  return {k * kBT, L0 * L0 * L0 * V_desired, V_desired};
 }
 
 // ---- Second derivatives, for the Newton solver (3x3 blocks). ----
@@ -273,11 +311,74 @@ inline Eigen::Matrix<double, 12, 12> hinge_angle_hessian(const Vec3& xa, const V
 
 // Bending of one hinge, Eq. 4 with Eq. 5: k [1 - cos(theta - theta0)]
 //   = k [1 - cos theta cos theta0 - sin theta sin theta0];
-// dE/dtheta = k sin(theta - theta0) = k [sin theta cos theta0 - cos theta sin theta0].
+// dE/dtheta = k sin(theta - theta0) = k [sin theta cos theta0 - cos theta sin theta0] and, if
+// asked, d2E/dtheta2 = k cos(theta - theta0).
 inline double hinge_bending(double k, double cos_t0, double sin_t0, double cos_t, double sin_t,
-                            double& dE_dtheta) {
+                            double& dE_dtheta, double* d2E_dtheta2 = nullptr) {
   dE_dtheta = k * (sin_t * cos_t0 - cos_t * sin_t0);
+  if (d2E_dtheta2) *d2E_dtheta2 = k * (cos_t * cos_t0 + sin_t * sin_t0);
   return k * (1.0 - cos_t * cos_t0 - sin_t * sin_t0);
+}
+
+// Eq. 15 weights each hinge's Eq. 4 energy b_h by w_h = A_alpha A_beta over the mean weight
+// <w> = W/H (H hinges, W = sum_h w_h). The Energy caches 1/|N| = 1/(2A) per plaquette, so the
+// weight and dw_h/dA_alpha = A_beta are taken from those (no division per area).
+inline double eq15_weight(double inv_na, double inv_nb) {
+  return 0.25 / (inv_na * inv_nb);
+}
+inline double eq15_weight_dA(double inv_n_other) {  // dw_h/dA of one plaquette: the other's area
+  return 0.5 / inv_n_other;
+}
+
+// Eq. 15's normalization: F = H B / W with B = sum_h w_h b_h. F depends on the positions through
+// B and W, so with F_B = H/W and F_W = -H B/W^2
+//   dF = (H/W) sum_h [w_h db_h + (b_h - B/W) dw_h],
+// and its second derivatives in (B, W), F_BB = 0, F_BW = -H/W^2, F_WW = 2 H B/W^3, form the
+// (indefinite) middle matrix of the Hessian's rank-two part U C U^T, U = [dB, dW].
+struct Eq15Normalization {
+  double hinges;  // H
+  double W;       // sum_h w_h
+  double B = 0;   // sum_h w_h b_h (not needed by dF_dB)
+  double energy() const { return hinges * B / W; }
+  double dF_dB() const { return hinges / W; }  // the scale of each weighted hinge energy
+  // dF/dw_h = F_B b_h + F_W = (H/W)(b_h - B/W): what a hinge's weight adds to the gradient.
+  double dF_dweight(double b_h) const { return dF_dB() * (b_h - B / W); }
+  Eigen::Matrix2d second_derivatives() const {
+    Eigen::Matrix2d C;
+    C << 0, -hinges / (W * W), -hinges / (W * W), 2 * hinges * B / (W * W * W);
+    return C;
+  }
+};
+
+// ---- Dead loads (optical tweezers). ----
+
+// A constant force f on a junction at x: F = -f . x, gradient -f, no second derivative.
+inline double dead_load(const Eigen::Vector3d& f, const Eigen::Vector3d& x) {
+  return -f.dot(x);
+}
+
+// The paper's optical-tweezers grip (Figs. 6-8): the total force +F acts on the N+ = fraction N
+// vertices "that have the largest x-coordinates at the beginning of the simulation", -F on the
+// N- = fraction N with the smallest, f_n = +-F/N+- along x on each (fraction 0.05 in the paper).
+// Ties are broken by index, so the choice is reproducible. Throws if fraction N rounds below 1.
+struct TweezersGrip {
+  std::vector<int> plus, minus;  // N+ (largest x first), N- (smallest x first); equal sizes
+  double force_per_vertex(double total_force) const { return total_force / plus.size(); }
+};
+inline TweezersGrip tweezers_grip(const Eigen::Matrix3Xd& x, double fraction) {
+  const int n = static_cast<int>(x.cols());
+  const int count = static_cast<int>(std::lround(fraction * n));
+  if (!(fraction > 0 && fraction <= 0.5) || count < 1)
+    throw Error("tweezers load: fraction " + std::to_string(fraction) + " of " + std::to_string(n) +
+                " vertices selects no vertex");
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return x(0, a) != x(0, b) ? x(0, a) < x(0, b) : a < b; });
+  TweezersGrip grip;
+  for (int i = 0; i < count; ++i) grip.plus.push_back(order[n - 1 - i]);
+  for (int i = 0; i < count; ++i) grip.minus.push_back(order[i]);
+  return grip;
 }
 
 }  // namespace erythro::core::kernels

@@ -1,11 +1,15 @@
 // Element kernels against finite differences and against the paper's formulas.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "core/kernels.hpp"
 #include "core/units.hpp"
+#include "mesh/error.hpp"
 
 namespace k = erythro::core::kernels;
 using k::Vec3;
@@ -249,4 +253,136 @@ TEST(Hessian, HingeAngleMatchesFiniteDifferencesOfTheGradient) {
     EXPECT_LT((H - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff(), 1e-5) << "trial " << trial;
     EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-9 * H.cwiseAbs().maxCoeff());
   }
+}
+
+TEST(Plaquette, SecondDerivativeOfEq7MatchesFiniteDifferencesAndClosedForm) {
+  const double C = 2.5e4;
+  for (double q : {1.0, 2.0, 0.5}) {
+    for (double A : {500.0, 2435.0, 9000.0}) {
+      const double h = 1e-5 * A;
+      const double fd =
+          (k::plaquette_dE_dA(C, q, 1.0 / (A + h)) - k::plaquette_dE_dA(C, q, 1.0 / (A - h))) /
+          (2 * h);
+      const double d2 = k::plaquette_d2E_dA2(C, q, 1.0 / A);
+      EXPECT_NEAR(d2, fd, 1e-7 * d2) << "q " << q << " A " << A;
+      EXPECT_NEAR(d2, q * (q + 1) * C / std::pow(A, q + 2), 1e-13 * d2);
+    }
+  }
+  // q = 1: 2 C / A^3.
+  EXPECT_NEAR(k::plaquette_d2E_dA2(C, 1.0, 1.0 / 100.0), 2 * C / 1e6, 1e-15);
+}
+
+TEST(Constraints, SurfaceAndVolumeAreEqs3And2WithTheirDerivatives) {
+  const double kBT = erythro::core::units::kBT, L0 = 75.0, kc = 600.0;
+  const double Ad = 1.4e8, Vd = 1.0e11;
+  const k::TotalConstraint s = k::surface_constraint(kc, kBT, L0, Ad);
+  const k::TotalConstraint v = k::volume_constraint(kc, kBT, L0, Vd);
+  for (double r : {0.9, 0.999, 1.0, 1.02, 1.3}) {
+    const double A = r * Ad, V = r * Vd;
+    // Eq. 3 and Eq. 2 as printed.
+    EXPECT_NEAR(s.energy(A), kc * (A - Ad) * (A - Ad) * kBT / (2 * L0 * L0 * Ad),
+                1e-12 * (1 + s.energy(A)));
+    EXPECT_NEAR(v.energy(V), kc * (V - Vd) * (V - Vd) * kBT / (2 * L0 * L0 * L0 * Vd),
+                1e-12 * (1 + v.energy(V)));
+    for (const auto& [c, Q] : {std::pair{s, A}, std::pair{v, V}}) {
+      const double h = 1e-6 * Q;
+      const double fd1 = (c.energy(Q + h) - c.energy(Q - h)) / (2 * h);
+      const double fd2 = (c.dF_dQ(Q + h) - c.dF_dQ(Q - h)) / (2 * h);
+      EXPECT_NEAR(c.dF_dQ(Q), fd1, 1e-6 * std::abs(c.d2F_dQ2() * Q));
+      EXPECT_NEAR(c.d2F_dQ2(), fd2, 1e-6 * c.d2F_dQ2());
+    }
+  }
+  EXPECT_EQ(s.energy(Ad), 0.0);
+  EXPECT_EQ(s.dF_dQ(Ad), 0.0);
+  EXPECT_NEAR(s.d2F_dQ2(), kc * kBT / (L0 * L0 * Ad), 1e-15 * s.d2F_dQ2());
+  EXPECT_NEAR(v.d2F_dQ2(), kc * kBT / (L0 * L0 * L0 * Vd), 1e-15 * v.d2F_dQ2());
+}
+
+TEST(Hinge, BendingSecondDerivativeMatchesFiniteDifferences) {
+  const double kb = 3.0, t0 = 0.05;
+  for (double theta : {-0.4, 0.0, 0.05, 0.7, 2.5}) {
+    double dE, d2E;
+    k::hinge_bending(kb, std::cos(t0), std::sin(t0), std::cos(theta), std::sin(theta), dE, &d2E);
+    EXPECT_NEAR(d2E, kb * std::cos(theta - t0), 1e-14);
+    auto slope = [&](double t) {
+      double d;
+      k::hinge_bending(kb, std::cos(t0), std::sin(t0), std::cos(t), std::sin(t), d);
+      return d;
+    };
+    const double h = 1e-6;
+    EXPECT_NEAR(d2E, (slope(theta + h) - slope(theta - h)) / (2 * h), 1e-8);
+  }
+}
+
+TEST(Eq15, WeightIsTheProductOfTheAreas) {
+  const double Aa = 2300.0, Ab = 2600.0;
+  const double inv_a = 1.0 / (2 * Aa), inv_b = 1.0 / (2 * Ab);
+  EXPECT_NEAR(k::eq15_weight(inv_a, inv_b), Aa * Ab, 1e-12 * Aa * Ab);
+  EXPECT_NEAR(k::eq15_weight_dA(inv_b), Ab, 1e-12 * Ab);  // d(A_alpha A_beta)/dA_alpha
+  EXPECT_NEAR(k::eq15_weight_dA(inv_a), Aa, 1e-12 * Aa);
+}
+
+// F = H B / W against finite differences in B, W and in one hinge's weight.
+TEST(Eq15, NormalizationDerivativesMatchFiniteDifferences) {
+  const double H = 30, B0 = 4.0e7, W0 = 1.7e8;
+  auto F = [&](double B, double W) { return k::Eq15Normalization{H, W, B}.energy(); };
+  const k::Eq15Normalization n{H, W0, B0};
+  EXPECT_NEAR(n.energy(), H * B0 / W0, 1e-15 * n.energy());
+  const double hB = 1e-5 * B0, hW = 1e-5 * W0;
+  const double FB = (F(B0 + hB, W0) - F(B0 - hB, W0)) / (2 * hB);
+  const double FW = (F(B0, W0 + hW) - F(B0, W0 - hW)) / (2 * hW);
+  EXPECT_NEAR(n.dF_dB(), FB, 1e-8 * std::abs(FB));
+  // Changing w_h by dw changes B by b_h dw and W by dw.
+  const double b = 0.37;
+  EXPECT_NEAR(n.dF_dweight(b), FB * b + FW, 1e-8 * (std::abs(FB * b) + std::abs(FW)));
+  // The middle matrix: second derivatives in (B, W).
+  const Eigen::Matrix2d C = n.second_derivatives();
+  auto dF = [&](double B, double W) {
+    const k::Eq15Normalization m{H, W, B};
+    return Eigen::Vector2d(m.dF_dB(), m.dF_dweight(0.0));  // (F_B, F_W)
+  };
+  const Eigen::Vector2d dB = (dF(B0 + hB, W0) - dF(B0 - hB, W0)) / (2 * hB);
+  const Eigen::Vector2d dW = (dF(B0, W0 + hW) - dF(B0, W0 - hW)) / (2 * hW);
+  EXPECT_NEAR(C(0, 0), 0.0, 1e-30);
+  EXPECT_NEAR(C(0, 1), dW[0], 1e-7 * std::abs(C(0, 1)));
+  EXPECT_NEAR(C(1, 0), dB[1], 1e-7 * std::abs(C(1, 0)));
+  EXPECT_NEAR(C(1, 1), dW[1], 1e-7 * std::abs(C(1, 1)));
+  // Uniform weights: the mean is any weight, and Eq. 15 reduces to Eq. 4.
+  const double w = 2.0e3, bsum = 11.0;
+  EXPECT_NEAR((k::Eq15Normalization{H, H * w, w * bsum}.energy()), bsum, 1e-12 * bsum);
+}
+
+TEST(Loads, DeadLoadEnergyIsMinusTheWork) {
+  const Eigen::Vector3d f(3, -1, 2), x(10, 20, -5);
+  EXPECT_DOUBLE_EQ(k::dead_load(f, x), -(30.0 - 20.0 - 10.0));
+  // Linear in x: the gradient -f exactly.
+  const Eigen::Vector3d dx(0.5, 0.25, -1);
+  EXPECT_DOUBLE_EQ(k::dead_load(f, x + dx) - k::dead_load(f, x), -f.dot(dx));
+}
+
+TEST(Loads, TweezersGripTakesTheFivePercentAtEachEnd) {
+  // 100 junctions on a line, shuffled: x = 0..99 (two share x = 50.0; ties by index).
+  const int n = 100;
+  Eigen::Matrix3Xd x(3, n);
+  std::mt19937_64 rng(9);
+  std::vector<int> perm(n);
+  for (int i = 0; i < n; ++i) perm[i] = i;
+  std::shuffle(perm.begin(), perm.end(), rng);
+  for (int i = 0; i < n; ++i) x.col(perm[i]) = Eigen::Vector3d(i, 0.1 * i, -0.2 * i);
+  const k::TweezersGrip grip = k::tweezers_grip(x, 0.05);
+  ASSERT_EQ(grip.plus.size(), 5u);
+  ASSERT_EQ(grip.minus.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(grip.plus[i], perm[n - 1 - i]);  // largest x first
+    EXPECT_EQ(grip.minus[i], perm[i]);         // smallest x first
+  }
+  EXPECT_DOUBLE_EQ(grip.force_per_vertex(50.0), 10.0);  // F / N+
+  // Ties are broken by index.
+  Eigen::Matrix3Xd flat = Eigen::Matrix3Xd::Zero(3, 20);
+  const k::TweezersGrip tie = k::tweezers_grip(flat, 0.05);
+  EXPECT_EQ(tie.plus, std::vector<int>{19});
+  EXPECT_EQ(tie.minus, std::vector<int>{0});
+  // A fraction that selects nobody, or more than half, is refused.
+  EXPECT_THROW(k::tweezers_grip(flat, 0.01), erythro::Error);
+  EXPECT_THROW(k::tweezers_grip(flat, 0.6), erythro::Error);
 }
