@@ -293,18 +293,10 @@ Report damped_cgmd(const Problem& problem, Eigen::VectorXd& x, const DampedCgmdO
   const Tolerances& tol = o.tolerances;
   const int every = std::max(1, o.check_every);
   double e_window = e;
-  char buf[256];
   for (;;) {
     const Residual res = residual(g);
-    if (res.rms <= tol.residual_rms_pN && res.max <= tol.residual_max_pN) {
-      std::snprintf(buf, sizeof buf, "converged: force residual %.3g pN RMS, %.3g pN max", res.rms,
-                    res.max);
-      return finish(StopReason::residual, buf);
-    }
-    if (r.iterations >= tol.max_iterations)
-      return finish(StopReason::max_iterations, "stopped after the maximum number of steps");
-    if (since() > tol.max_wall_s)
-      return finish(StopReason::time_limit, "stopped at the time limit");
+    if (auto stop = first_order_stop(tol, res, r.iterations, since()))
+      return finish(stop->why, stop->message);
     if (o.progress && r.iterations % o.progress_every < every)
       o.progress({r.iterations, e, res.rms, res.max, md.dt_ns(), since(), "", 0, 0, 0});
     for (int i = 0; i < every; ++i) {

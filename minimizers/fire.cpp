@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 
 namespace erythro::minimizers {
 
@@ -30,18 +29,10 @@ Report fire(const Problem& problem, Eigen::VectorXd& x, const FireOptions& o) {
   const double m = o.mass_Da * kPnNs2PerNmPerDalton;
   double dt = dt0, alpha = o.alpha_start, e_window = e;
   int since_reset = 0, refused_at_min = 0;
-  char buf[256];
   for (r.iterations = 0;; ++r.iterations) {
     const Residual res = residual(g);
-    if (res.rms <= tol.residual_rms_pN && res.max <= tol.residual_max_pN) {
-      std::snprintf(buf, sizeof buf, "converged: force residual %.3g pN RMS, %.3g pN max", res.rms,
-                    res.max);
-      return finish(StopReason::residual, buf);
-    }
-    if (r.iterations >= tol.max_iterations)
-      return finish(StopReason::max_iterations, "stopped after the maximum number of steps");
-    if (since() > tol.max_wall_s)
-      return finish(StopReason::time_limit, "stopped at the time limit");
+    if (auto stop = first_order_stop(tol, res, r.iterations, since()))
+      return finish(stop->why, stop->message);
     if (tol.energy_rel > 0 && r.iterations > 0 && r.iterations % 100 == 0) {
       if (std::abs(e_window - e) <= tol.energy_rel * std::abs(e))
         return finish(StopReason::energy_change,

@@ -115,12 +115,7 @@ Report lbfgs(const Problem& problem, Eigen::VectorXd& x, const LbfgsOptions& o) 
     nlopt_destroy(s.opt);
     s.opt = nullptr;
     char buf[256];
-    if (s.converged) {
-      const Residual res = residual(s.best_g);
-      std::snprintf(buf, sizeof buf, "converged: force residual %.3g pN RMS, %.3g pN max", res.rms,
-                    res.max);
-      return finish(StopReason::residual, buf);
-    }
+    if (s.converged) return finish(StopReason::residual, converged_message(residual(s.best_g)));
     if (last == NLOPT_MAXEVAL_REACHED || s.evaluations >= tol.max_iterations)
       return finish(StopReason::max_iterations, "stopped after the maximum number of evaluations");
     if (last == NLOPT_MAXTIME_REACHED || since(s.start) > tol.max_wall_s)

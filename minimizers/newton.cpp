@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -51,7 +50,6 @@ struct Newton::Run {
   Eigen::VectorXd g, gn, xn;
   double f = 0, g0 = 0;
   core::Hessian H, Hc;  // the CG operator at x, and the convex approximation (when factorized)
-  char buf[320];
 
   Run(const Problem& p, const NewtonOptions& options, Factor& factor, Eigen::VectorXd& x0)
       : problem(p), o(options), tol(options.tolerances), F(factor), x(x0) {
@@ -71,18 +69,34 @@ struct Newton::Run {
     return r;
   }
   Report finish_converged(StopReason why) {
-    const Residual res = residual(g);
-    std::snprintf(buf, sizeof buf, "converged%s: force residual %.3g pN RMS, %.3g pN max",
-                  why == StopReason::accuracy ? " on the error estimates" : "", res.rms, res.max);
-    return finish(why, buf);
+    return finish(why, converged_message(residual(g), why == StopReason::accuracy
+                                                          ? " on the error estimates"
+                                                          : ""));
   }
-  // The limits, checked before each iteration; empty if none is reached.
-  std::optional<Report> limits() {
-    if (r.iterations >= tol.max_iterations)
-      return finish(StopReason::max_iterations, "stopped after the maximum number of iterations");
-    if (since(t_start) > tol.max_wall_s)
-      return finish(StopReason::time_limit, "stopped at the time limit");
-    return std::nullopt;
+  // The stopping checks that open every iteration of both globalizations: the residual at x,
+  // whether it meets the tolerances, and the report to stop with, if any (converged on the
+  // residual alone, an exactly stationary point, or a limit reached).
+  struct Checks {
+    Residual res;
+    bool residual_ok = false;
+    std::optional<Report> stop;
+  };
+  Checks check() {
+    Checks c{residual(g)};
+    c.residual_ok = tol.residual_met(c.res.rms, c.res.max);
+    // With an accuracy or decrement goal the residual alone does not end the run: the Newton
+    // correction's estimates decide (correction_ok).
+    if (c.residual_ok && !tol.needs_correction())
+      c.stop = finish_converged(StopReason::residual);
+    // An exactly stationary point (a symmetric start): nothing for Newton to follow; the
+    // certified ending tells a minimum from a saddle.
+    else if (g.squaredNorm() == 0)
+      c.stop = finish_converged(StopReason::residual);
+    else if (r.iterations >= tol.max_iterations)
+      c.stop = finish(StopReason::max_iterations, "stopped after the maximum number of iterations");
+    else if (since(t_start) > tol.max_wall_s)
+      c.stop = finish(StopReason::time_limit, "stopped at the time limit");
+    return c;
   }
   bool assemble(core::Hessian& M, core::HessianKind k) {
     const auto t0 = Clock::now();
@@ -330,13 +344,10 @@ Report Newton::Run::trust_region() {
     return false;
   };
   for (;;) {
-    const Residual res = residual(g);
-    const bool residual_ok = tol.residual_met(res.rms, res.max);
-    if (residual_ok && !tol.needs_correction()) return finish_converged(StopReason::residual);
-    // An exactly stationary point (a symmetric start): nothing for Newton to follow; the
-    // certified ending tells a minimum from a saddle.
-    if (g.squaredNorm() == 0) return finish_converged(StopReason::residual);
-    if (auto stop = limits()) return *stop;
+    const Checks checks = check();
+    if (checks.stop) return *checks.stop;
+    const Residual& res = checks.res;
+    const bool residual_ok = checks.residual_ok;
     if (!assembled && !(assembled = assemble(H, op_kind)))
       return finish(StopReason::solver_failure, "the Hessian is undefined at a feasible point");
 
@@ -466,13 +477,10 @@ Report Newton::Run::levenberg_marquardt() {
     return d.allFinite() && g.dot(d) < 0;
   };
   for (;;) {
-    const Residual res = residual(g);
-    const bool residual_ok = tol.residual_met(res.rms, res.max);
-    if (residual_ok && !tol.needs_correction()) return finish_converged(StopReason::residual);
-    // An exactly stationary point (a symmetric start): nothing for Newton to follow; the
-    // certified ending tells a minimum from a saddle.
-    if (g.squaredNorm() == 0) return finish_converged(StopReason::residual);
-    if (auto stop = limits()) return *stop;
+    const Checks checks = check();
+    if (checks.stop) return *checks.stop;
+    const Residual& res = checks.res;
+    const bool residual_ok = checks.residual_ok;
 
     // Search direction: CG on H + lm I, preconditioned by the factorization of that matrix at an
     // earlier iterate, refreshed when CG needs too many iterations (inexact Newton: CG stops at

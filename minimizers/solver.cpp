@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "core/units.hpp"
 #include "minimizers/problem.hpp"
@@ -53,6 +54,22 @@ bool correction_met(const Tolerances& tol, const std::vector<Estimate>& estimate
       if (!(std::abs(e.error) <= tol.accuracy_rel * std::max(std::abs(e.value), e.scale)))
         return false;
   return true;
+}
+
+std::string converged_message(const Residual& res, const char* qualifier) {
+  char buf[192];
+  std::snprintf(buf, sizeof buf, "converged%s: force residual %.3g pN RMS, %.3g pN max",
+                qualifier, res.rms, res.max);
+  return buf;
+}
+
+std::optional<Stop> first_order_stop(const Tolerances& tol, const Residual& res, int steps,
+                                     double wall_s) {
+  if (tol.residual_met(res.rms, res.max)) return Stop{StopReason::residual, converged_message(res)};
+  if (steps >= tol.max_iterations)
+    return Stop{StopReason::max_iterations, "stopped after the maximum number of steps"};
+  if (wall_s > tol.max_wall_s) return Stop{StopReason::time_limit, "stopped at the time limit"};
+  return std::nullopt;
 }
 
 Report finish_run(Report r, StopReason why, std::string message, double energy,

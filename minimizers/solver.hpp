@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -115,6 +116,21 @@ inline bool converged(const Report& r) {
   return stationary(r.stop) && (r.minimum == Minimum::verified ||
                                 (r.minimum == Minimum::unverified && r.verification_skipped));
 }
+
+struct Residual;  // minimizers/problem.hpp
+
+// How every solver says it stopped on the residual: "converged<qualifier>: force residual ...
+// pN RMS, ... pN max".
+std::string converged_message(const Residual& res, const char* qualifier = "");
+
+// The checks that open every step of a first-order run (FIRE, damped CGMD), in order: the
+// residual met, the step limit reached, the time limit passed. Why to stop, or nothing.
+struct Stop {
+  StopReason why;
+  std::string message;
+};
+std::optional<Stop> first_order_stop(const Tolerances& tol, const Residual& res, int steps,
+                                     double wall_s);
 
 // The end of a first-order run (FIRE, damped CGMD): why it stopped, in words, the energy and,
 // where it is finite, the residual of the gradient g, and the wall time (all evaluation).
