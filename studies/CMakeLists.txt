@@ -8,6 +8,7 @@ add_library(erythro_studies
   interrupt.cpp
   md.cpp
   md_check.cpp
+  md_study.cpp
   mesh_units.cpp
   network.cpp
   observables.cpp

@@ -118,6 +118,17 @@ nlohmann::json average_json(const Average& a) {
 
 }  // namespace
 
+minimizers::CgmdSettings CgmdKeys::cgmd() const {
+  minimizers::CgmdSettings c;
+  c.temperature_K = temperature_K;
+  c.thermostat_steps = thermostat_steps;
+  c.mass_Da = mass_Da;
+  c.dt_ns = dt_ns;
+  c.omega_dt = omega_dt;
+  c.seed = velocity_seed;
+  return c;
+}
+
 MdResult run_md(const core::Energy& energy, const mesh::Surface& start, const MdRunSettings& s,
                 const std::string& dir, bool resume, const nlohmann::json& fingerprint) {
   if (s.sample_every < 1) throw Error("md: sample_every must be at least 1");

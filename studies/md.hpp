@@ -9,6 +9,7 @@
 
 #include "core/energy.hpp"
 #include "minimizers/cgmd.hpp"
+#include "studies/settings.hpp"
 
 namespace erythro::studies {
 
@@ -30,6 +31,71 @@ struct MdSample {
   double residual_rms_pN = 0;
   double axial_um = 0, transverse_um = 0;  // with tweezers loads
 };
+
+// The integrator's keys that `md` and `md-check` share (scene keys, flags; minimizers/cgmd.hpp):
+// each study's settings derive from it, and its table entries are cgmd_key_settings<S>().
+struct CgmdKeys {
+  double temperature_K = 300;     // Berendsen target T0 (the paper's 300 K)
+  double thermostat_steps = 300;  // Berendsen time constant tau in steps (the paper's 300)
+  double mass_Da = 1e7;           // the paper's fictitious junction mass
+  double dt_ns = 0;               // 0: the rule omega_dt / omega_max
+  double omega_dt = 0.1;
+  uint64_t velocity_seed = 1;
+  int sample_every = 100;
+
+  minimizers::CgmdSettings cgmd() const;  // with the initial temperature T0
+};
+
+template <class S>
+std::vector<Setting<S>> cgmd_key_settings() {
+  ERYTHRO_SETTINGS_TABLE(return {
+      {.key = "temperature_K",
+       .flag = "--temperature",
+       .member = &S::temperature_K,
+       .unit = "K",
+       .help = "thermostat temperature T0; 0: a damped run to a minimum",
+       .lo = 0},
+      {.key = "thermostat_steps",
+       .flag = "--thermostat-steps",
+       .member = &S::thermostat_steps,
+       .unit = "",
+       .help = "Berendsen time constant in steps; 0: no thermostat (NVE)",
+       .lo = 0},
+      {.key = "mass_Da",
+       .flag = "--mass",
+       .member = &S::mass_Da,
+       .unit = "Da",
+       .help = "fictitious junction mass",
+       .lo = 0,
+       .lo_open = true},
+      {.key = "dt_ns",
+       .flag = "--dt",
+       .member = &S::dt_ns,
+       .unit = "ns",
+       .help = "time step; 0: the rule omega_dt / omega_max (the stiffest mode at the start)",
+       .lo = 0},
+      {.key = "omega_dt",
+       .flag = "--omega-dt",
+       .member = &S::omega_dt,
+       .unit = "",
+       .help = "the time step rule's omega_max dt (the integrator is unstable beyond 0.32)",
+       .lo = 0,
+       .lo_open = true,
+       .hi = 0.3},
+      {.key = "velocity_seed",
+       .flag = "--velocity-seed",
+       .member = &S::velocity_seed,
+       .unit = "",
+       .help = "seed of the Maxwell-Boltzmann start velocities"},
+      {.key = "sample_every",
+       .flag = "--sample-every",
+       .member = &S::sample_every,
+       .unit = "",
+       .help = "steps between samples (rows of md.csv)",
+       .lo = 1,
+       .hi = 1 << 30},
+  };)
+}
 
 struct MdRunSettings {
   minimizers::CgmdSettings cgmd;

@@ -12,6 +12,7 @@
 #include "mesh/error.hpp"
 #include "minimizers/fire.hpp"
 #include "studies/md.hpp"
+#include "studies/parameter_settings.hpp"
 #include "studies/relax.hpp"
 #include "studies/tweezers.hpp"
 
@@ -57,8 +58,10 @@ nlohmann::json approach_json(const std::vector<Approach>& a, const Diameters& re
 }  // namespace
 
 nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& reference,
-                        const core::Parameters& params, const MdCheckSettings& s,
-                        const std::string& dir) {
+                        const core::Parameters& params, const MdCheckSettings& settings,
+                        const std::string& dir, bool progress) {
+  const MdCheckSettings s = settings.resolved();
+  const minimizers::CgmdSettings cgmd = s.cgmd();
   std::filesystem::create_directories(dir);
   const std::vector<core::PointLoad> unit = core::tweezers_loads(start.x, 1.0);
   // The common start: the network relaxed at F = 0.
@@ -71,7 +74,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
     const minimizers::Report r = relax(e, x0, rs, &newton);
     if (!minimizers::converged(r))
       throw Error("md-check: the relaxation at F = 0 did not converge: " + r.message);
-    if (s.progress)
+    if (progress)
       std::fprintf(stderr, "md-check: relaxed at F = 0 in %d Newton steps, %.1f s\n", r.iterations,
                    r.wall_s);
   }
@@ -94,7 +97,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
     mesh::Points xn = x0;
     const minimizers::Report rn = relax(energy, xn, rs, &newton);
     const Diameters dn = tweezers_diameters(xn, unit);
-    if (s.progress)
+    if (progress)
       std::fprintf(stderr,
                    "md-check: F = %g pN: Newton %s in %d steps, %.2f s: axial %.4f um, "
                    "transverse %.4f um\n",
@@ -129,7 +132,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
     };
     std::vector<Approach> damped, fire_run;
     {
-      minimizers::CgmdSettings c = s.cgmd;
+      minimizers::CgmdSettings c = cgmd;
       c.temperature_K = 0;
       c.initial_temperature_K = 0;
       const auto t0 = Clock::now();
@@ -144,7 +147,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
             throw Error("md-check: F = " + std::to_string(F) + " pN, damped run: " + md.failure());
         const double w = wall();
         record("damped", damped, md.steps(), md.positions(), w);
-        if (s.progress && w > next_progress) {
+        if (progress && w > next_progress) {
           next_progress = w + 30;
           std::fprintf(stderr,
                        "md-check: F = %g pN: damped step %lld, residual %.3g pN RMS, axial %.4f "
@@ -156,9 +159,9 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
     }
     {
       minimizers::FireOptions fo;
-      fo.mass_Da = s.cgmd.mass_Da;
-      fo.omega_dt = s.cgmd.omega_dt;
-      fo.dt_ns = s.cgmd.dt_ns;
+      fo.mass_Da = s.mass_Da;
+      fo.omega_dt = s.omega_dt;
+      fo.dt_ns = s.dt_ns;
       fo.tolerances.residual_rms_pN = s.damped_residual_pN;
       fo.tolerances.max_iterations = static_cast<int>(s.damped_max_steps);
       const auto t0 = Clock::now();
@@ -169,7 +172,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
         record("fire", fire_run, step, x, std::chrono::duration<double>(t - t0).count() - paused);
         paused += std::chrono::duration<double>(Clock::now() - t).count();
       };
-      if (s.progress) {
+      if (progress) {
         fo.progress_every = 10000;
         fo.progress = [F](const minimizers::Progress& p) {
           std::fprintf(stderr, "md-check: F = %g pN: FIRE step %d, residual %.3g pN RMS, %.0f s\n",
@@ -189,7 +192,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
                     static_cast<long long>(last.step), last.wall_s,
                     j[method]["time_to_accuracy_s"].get<double>());
       csv << line;
-      if (s.progress)
+      if (progress)
         std::fprintf(stderr,
                      "md-check: F = %g pN: %s %lld steps, %.2f s: energy %+.2e kBT from "
                      "Newton's, axial %.4f um, transverse %.4f um, within %.0e of Newton after "
@@ -202,17 +205,17 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
 
     // Thermal CGMD at T0 from the F = 0 shape: averages after equilibration.
     MdRunSettings run;
-    run.cgmd = s.cgmd;
+    run.cgmd = cgmd;
     run.steps = s.thermal_steps;
     run.sample_every = s.sample_every;
     run.checkpoint_every = std::max<int64_t>(s.thermal_steps / 10, 1);
     run.equilibration_steps = s.equilibration_steps;
-    run.progress = s.progress;
+    run.progress = progress;
     run.progress_every_s = 30;
     run.diameter_loads = unit;  // at F = 0 too
     const nlohmann::json fingerprint = {{"study", "md-check"}, {"force_pN", F}};
-    const MdResult m = run_md(energy, {start.topology, s.thermal_from_newton ? xn : x0}, run, fdir,
-                              false, fingerprint);
+    const MdResult m = run_md(energy, {start.topology, s.thermal_start == "loaded" ? xn : x0}, run,
+                              fdir, false, fingerprint);
     if (!m.failure.empty())
       throw Error("md-check: F = " + std::to_string(F) + " pN, thermal run: " + m.failure);
     if (m.interrupted) throw Error("md-check: interrupted");
@@ -232,7 +235,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
     th["potential_excess_per_half_kBT_dof"] =
         (avg["energy_pN_nm"]["mean"].get<double>() - rn.energy) /
         (0.5 * m.summary["degrees_of_freedom"].get<int>() * minimizers::kBoltzmannPnNmPerK *
-         s.cgmd.temperature_K);
+         s.temperature_K);
     if (avg.contains("mean_shape")) {
       nlohmann::json ms = avg["mean_shape"];
       ms["axial_rel_diff_from_newton"] = (ms["axial_um"].get<double>() - dn.axial_um) / dn.axial_um;
@@ -248,7 +251,7 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
                   th["energy_pN_nm"]["mean"].get<double>(),
                   static_cast<long long>(th["steps"].get<int64_t>()), th["wall_s"].get<double>());
     csv << line;
-    if (s.progress)
+    if (progress)
       std::fprintf(
           stderr,
           "md-check: F = %g pN: CGMD 300 K, %lld steps, %.1f s: axial %.4f +- %.4f um "
@@ -266,6 +269,142 @@ nlohmann::json md_check(const mesh::Surface& start, const mesh::Points& referenc
     write_atomically(dir + "/md_check.csv", [&](std::ostream& os) { os << csv.str(); });
   }
   return {{"vertices", start.topology.num_vertices()}, {"forces", forces}};
+}
+
+const std::vector<Setting<MdCheckSettings>>& md_check_settings() {
+  using S = MdCheckSettings;
+  static const std::vector<Setting<S>> table = [] {
+    ERYTHRO_SETTINGS_TABLE(
+        std::vector<Setting<S>> t = {
+            {.key = "forces_pN",
+             .flag = "--forces",
+             .member = &S::forces_pN,
+             .unit = "pN",
+             .help = "total tweezers forces F, one check each",
+             .lo = 0},
+            {.key = "newton_residual_pN",
+             .flag = "--newton-residual",
+             .member = &S::newton_residual_pN,
+             .unit = "pN",
+             .help = "RMS force residual of the Newton reference",
+             .lo = 0,
+             .lo_open = true},
+            {.key = "damped_residual_pN",
+             .flag = "--damped-residual",
+             .member = &S::damped_residual_pN,
+             .unit = "pN",
+             .help = "the damped CGMD run and FIRE stop at this RMS force residual ...",
+             .lo = 0,
+             .lo_open = true},
+            {.key = "damped_max_steps",
+             .flag = "--damped-max-steps",
+             .member = &S::damped_max_steps,
+             .unit = "",
+             .help = "... or after this many steps",
+             .lo = 1,
+             .hi = 1e12},
+            {.key = "accuracy",
+             .flag = "--accuracy",
+             .member = &S::accuracy,
+             .unit = "",
+             .help = "time to solution: until the diameters are within this (relative) of Newton's "
+                     "for good",
+             .lo = 0,
+             .lo_open = true,
+             .hi = 1,
+             .hi_open = true},
+            {.key = "thermal_steps",
+             .flag = "--thermal-steps",
+             .member = &S::thermal_steps,
+             .unit = "",
+             .help = "steps of each thermal run",
+             .lo = 1,
+             .hi = 1e12},
+            {.key = "thermal_start",
+             .flag = "--thermal-start",
+             .member = &S::thermal_start,
+             .unit = "",
+             .help =
+                 "where each thermal run starts: unloaded (the F = 0 shape, the load switched on "
+                 "in MD) or loaded (Newton's minimum at F)",
+             .choices = {"unloaded", "loaded"}},
+            {.key = "equilibration_steps",
+             .flag = "--equilibration",
+             .member = &S::equilibration_steps,
+             .unit = "",
+             .help = "steps of each thermal run not averaged (below thermal_steps)",
+             .lo = 0,
+             .hi = 1e12,
+             .unset = "thermal_steps / 4"},
+        };)
+    for (Setting<S>& e : cgmd_key_settings<S>()) t.push_back(std::move(e));
+    ERYTHRO_SETTINGS_TABLE(t.push_back({.key = "plot",
+                                        .flag = "--no-plot",
+                                        .member = &S::plot,
+                                        .unit = "",
+                                        .help = "draw md_check.png (the flag: no figure)",
+                                        .fingerprint = false});)
+    return t;
+  }();
+  return table;
+}
+
+MdCheckSettings MdCheckSettings::resolved() const {
+  MdCheckSettings s = *this;
+  if (is_unset(s.equilibration_steps)) s.equilibration_steps = s.thermal_steps / 4;
+  return s;
+}
+
+NetworkSpec md_check_network() {
+  NetworkSpec spec;
+  spec.level = 4;
+  spec.vertices = 1793;
+  return spec;
+}
+
+namespace {
+// The rules across keys (each key's own range is its table entry's); the message names the
+// scene, if any.
+void check_across_keys(const MdCheckStudy& study) {
+  const MdCheckSettings s = study.settings.resolved();
+  const std::string where = study.scene.empty() ? "" : study.scene + ": ";
+  if (s.forces_pN.empty()) throw Error(where + "md_check.forces_pN is empty");
+  if (s.equilibration_steps >= s.thermal_steps)
+    throw Error(where + "md_check.equilibration_steps (" + std::to_string(s.equilibration_steps) +
+                ") must be below md_check.thermal_steps (" + std::to_string(s.thermal_steps) + ")");
+}
+}  // namespace
+
+nlohmann::json MdCheckStudy::to_json() const {
+  check_across_keys(*this);
+  nlohmann::json j = {
+      {"study", "md-check"},
+      {"network", network.describe()},
+      {"parameters",  // before coarse-graining
+       studies::to_json(with_start_reference(network, parameters, reference_chosen))}};
+  j.update(settings_json(md_check_settings(), settings.resolved()));
+  return network.with_units(j);
+}
+
+nlohmann::json run_md_check(const MdCheckStudy& study, const std::string& dir, bool quiet,
+                            const GivenStart* given) {
+  const MdCheckSettings s = study.settings.resolved();
+  check_settings(md_check_settings(), s, "md_check.");
+  check_across_keys(study);
+  if (!quiet)
+    std::fprintf(stderr, "md-check: %s\n",
+                 (given ? given->name : study.network.describe()).c_str());
+  const StudyStart start =
+      study_start(study.network, study.parameters, study.reference_chosen, given);
+  nlohmann::json j =
+      md_check(start.network.surface, start.network.reference, start.parameters, s, dir, !quiet);
+  j["settings"] = study.to_json();
+  j["coarse_grained"] = start.network.coarse_grain;
+  if (!study.scene.empty()) j["scene"] = study.scene;
+  write_atomically(dir + "/md_check.json", [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+  if (!quiet)
+    std::fprintf(stderr, "md-check: wrote %s/md_check.csv and md_check.json\n", dir.c_str());
+  return j;
 }
 
 }  // namespace erythro::studies

@@ -152,4 +152,19 @@ void check_input_scale(const NetworkSpec& spec, const StartNetwork& start,
                     start.coarse_grain, spec.units);
 }
 
+core::Parameters with_start_reference(const NetworkSpec& spec, core::Parameters params,
+                                      bool reference_chosen, bool given) {
+  if (!given && spec.generated() && !reference_chosen) params.reference = core::Reference::per_link;
+  return params;
+}
+
+StudyStart study_start(const NetworkSpec& spec, core::Parameters params, bool reference_chosen,
+                       const GivenStart* given) {
+  params = with_start_reference(spec, params, reference_chosen, given != nullptr);
+  StudyStart s{given ? given->network : make_network(spec, params.L0_nm), params};
+  if (s.network.coarse_grain) s.parameters = params.coarse_grained(s.network.mean_link_nm);
+  check_input_scale(spec, s.network, s.parameters, given);
+  return s;
+}
+
 }  // namespace erythro::studies

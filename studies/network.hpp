@@ -122,4 +122,17 @@ StartNetwork make_network(const NetworkSpec& spec, double L0_nm = core::Paramete
 void check_input_scale(const NetworkSpec& spec, const StartNetwork& start,
                        const core::Parameters& params, const GivenStart* given = nullptr);
 
+// A study's start and the parameters it runs with: the network built (or `given`), a generated
+// network's reference per-link (stress-free where it starts) unless `reference_chosen`, the
+// parameters coarse-grained to the network where the rule says, a file's scale checked.
+struct StudyStart {
+  StartNetwork network;
+  core::Parameters parameters;
+};
+StudyStart study_start(const NetworkSpec& spec, core::Parameters params, bool reference_chosen,
+                       const GivenStart* given = nullptr);
+// The parameters with that reference rule applied (before coarse-graining): what a dry run shows.
+core::Parameters with_start_reference(const NetworkSpec& spec, core::Parameters params,
+                                      bool reference_chosen, bool given = false);
+
 }  // namespace erythro::studies

@@ -47,7 +47,28 @@ struct Setting {
   bool is_file = false;              // a path; in a scene, relative to the scene file
   bool infinite_ok = false;          // +inf is a value (a limit that is off)
   bool fingerprint = true;           // determines the study's result (checkpoints compare it)
+  // Set: the setting may be left unset (its value unset_value<T>(), NaN or -1), and this says
+  // what the study takes then, e.g. "T0" (the thermostat's temperature); --help and docs show it.
+  const char* unset = nullptr;
 };
+
+// The value of an unset number: NaN, or -1 for an integer (a count or step number, never < 0).
+template <class T>
+constexpr T unset_value() {
+  if constexpr (std::is_floating_point_v<T>)
+    return std::numeric_limits<T>::quiet_NaN();
+  else
+    return T(-1);
+}
+template <class T>
+bool is_unset(T v) {
+  if constexpr (std::is_floating_point_v<T>)
+    return std::isnan(v);
+  else if constexpr (std::is_signed_v<T>)
+    return v == unset_value<T>();
+  else
+    return false;
+}
 
 namespace detail {
 // A number as messages and docs show it: "200", "1e-07".
@@ -93,8 +114,8 @@ void check_name(const Setting<S>& s, const std::string& v, const std::string& wh
 }
 }  // namespace detail
 
-// Checks every setting of `s` against its entry's range and choices; `where` prefixes the
-// message (a scene line, or a flag's name).
+// Checks every setting of `s` against its entry's range and choices (an unset one, where its
+// entry allows it, passes); `where` prefixes the message (a scene line, or a flag's name).
 template <class S>
 void check_settings(const std::vector<Setting<S>>& table, const S& s, const std::string& where) {
   for (const Setting<S>& e : table)
@@ -102,7 +123,8 @@ void check_settings(const std::vector<Setting<S>>& table, const S& s, const std:
         [&](auto m) {
           using T = std::decay_t<decltype(s.*m)>;
           if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
-            detail::check_number(e, static_cast<double>(s.*m), where);
+            if (!(e.unset && is_unset(s.*m)))
+              detail::check_number(e, static_cast<double>(s.*m), where);
           if constexpr (std::is_same_v<T, std::vector<double>>)
             for (double v : s.*m) detail::check_number(e, v, where);
           if constexpr (std::is_same_v<T, std::string>) detail::check_name(e, s.*m, where);
@@ -163,7 +185,15 @@ nlohmann::json settings_json(const std::vector<Setting<S>>& table, const S& s,
 template <class S>
 std::string value_text(const Setting<S>& e, const S& s) {
   nlohmann::json d;
-  std::visit([&](auto m) { d = s.*m; }, e.member);
+  bool unset = false;
+  std::visit(
+      [&](auto m) {
+        d = s.*m;
+        if constexpr (std::is_arithmetic_v<std::decay_t<decltype(s.*m)>>)
+          unset = e.unset && is_unset(s.*m);
+      },
+      e.member);
+  if (unset) return e.unset;
   std::string text;
   for (const nlohmann::json& v : d.is_array() ? d : nlohmann::json::array({d}))
     text += (text.empty() ? "" : ", ") + (v.is_string()   ? v.get<std::string>()

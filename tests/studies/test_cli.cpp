@@ -1363,7 +1363,7 @@ TEST_F(Cli, MdSamplesTheThermostattedRunAndResumesItBitForBit) {
   // The time step rule, dt = 0.1 / omega_max with omega_max^2 = lambda_max / m (docs/model.md),
   // against the largest eigenvalue of the exact Hessian at the start, found here by a dense
   // eigensolver (the program uses Lanczos). Unrelaxed (--relax none), the start is the generated
-  // network itself, rebuilt here as studies/cmd_md.cpp builds it: per-link reference,
+  // network itself, rebuilt here as studies::run_md_study builds it: per-link reference,
   // coarse-grained (the loads do not enter the Hessian).
   Args unrelaxed = kSmallMd;
   const auto relax = std::find(unrelaxed.begin(), unrelaxed.end(), "--relax");
@@ -1521,6 +1521,42 @@ TEST_F(Cli, MdRejectsBadSettingsByName) {
   const Result r = run_failing({"md", "--scene", file("bad.toml"), "--out", file("x")});
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("bad.toml:3: unknown key 'md.step'"));
+}
+
+// The settings of md and md-check are their tables (studies/md_study.hpp, md_check.hpp): a bad
+// value names its key or flag and the range; an unset setting shows what it takes.
+TEST_F(Cli, MdSettingsComeFromTheirTables) {
+  std::ofstream(file("bad.toml")) << "study = \"md\"\n[md]\nomega_dt = 0.5\n";
+  Result r = run_failing({"md", "--scene", file("bad.toml"), "--out", file("never")});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("bad.toml:3: md.omega_dt must be in (0, 0.3], not 0.5"));
+  fs::remove(file("bad.toml"));
+  r = run_failing({"md", "--omega-dt", "0.5", "--out", file("never"), "--dry-run"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--omega-dt: omega_dt must be in (0, 0.3], not 0.5"));
+  r = run_failing({"md-check", "--thermal-start", "hot", "--out", file("never"), "--dry-run"});
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.err, HasSubstr("--thermal-start"));
+
+  // The initial temperature is T0 unless given; --help says so.
+  auto dry = [&](const Args& args) {
+    const Result d = run(concat(args, {"--out", file("x"), "--dry-run"}));
+    EXPECT_EQ(d.status, 0) << d.err;
+    return json::parse(d.out);
+  };
+  EXPECT_EQ(dry({"md"})["initial_temperature_K"], 300);
+  EXPECT_EQ(dry({"md", "--temperature", "250"})["initial_temperature_K"], 250);
+  const json j = dry({"md", "--temperature", "250", "--initial-temperature", "100"});
+  EXPECT_EQ(j["initial_temperature_K"], 100);
+  EXPECT_EQ(j["temperature_K"], 250);
+  EXPECT_THAT(run({"md", "--help"}).out, HasSubstr("start velocities (K) [T0]"));
+  // md-check's averaging starts after a quarter of each thermal run unless given.
+  EXPECT_EQ(dry({"md-check", "--thermal-steps", "4000"})["equilibration_steps"], 1000);
+  EXPECT_EQ(dry({"md-check", "--equilibration", "10"})["equilibration_steps"], 10);
+  r = run_failing({"md-check", "--thermal-steps", "100", "--equilibration", "100", "--out",
+                   file("never"), "--dry-run"});
+  EXPECT_THAT(r.err, HasSubstr("md_check.equilibration_steps (100) must be below "
+                               "md_check.thermal_steps (100)"));
 }
 
 TEST_F(Cli, MdCheckDampedRunAndFireReachNewtonsMinimum) {

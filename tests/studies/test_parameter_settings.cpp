@@ -11,6 +11,8 @@
 #include "mesh/error.hpp"
 #include "studies/deflation.hpp"
 #include "studies/fig4.hpp"
+#include "studies/md_check.hpp"
+#include "studies/md_study.hpp"
 #include "studies/parameter_settings.hpp"
 #include "studies/relax_study.hpp"
 #include "studies/scene.hpp"
@@ -103,6 +105,8 @@ TEST(StudySettings, DocsTablesAreTheTables) {
   expect_docs_table("deflate settings", settings_markdown(deflate_settings(), "deflate"));
   expect_docs_table("relax settings", settings_markdown(relax_run_settings(), ""));
   expect_docs_table("fig4 settings", settings_markdown(fig4_settings(), ""));
+  expect_docs_table("md settings", settings_markdown(md_settings(), "md"));
+  expect_docs_table("md-check settings", settings_markdown(md_check_settings(), "md_check"));
   expect_docs_table("stopping settings", settings_markdown(stopping_settings(), "<study>"));
 }
 
