@@ -28,6 +28,7 @@ Error.__module__ = "erythro"  # as users name it
 
 __all__ = [
     "Error", "Mesh", "Parameters", "Energy", "energy", "relax", "tweezers_ramp", "deflation",
+    "md", "md_check",
     "read_mesh", "write_mesh", "parameter_keys", "paper_network", "sphere_network", "make_network",
     "tweezers_diameters", "read_experiment", "MILLS2004",
 ]
@@ -225,6 +226,78 @@ def deflation(mesh=None, parameters=None, *, scene=None, level=None, vertices=No
                    progress=bool(progress), parameters=parameters)
     options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
     return _erythro._deflation(options, keywords)
+
+
+def _cgmd_options(mesh, parameters, scene, out, progress, units, network, settings):
+    options = dict(scene=scene, mesh=_mesh_arg(mesh), reference_mesh=None, out=_path_or_none(out),
+                   progress=bool(progress), parameters=parameters, **network, **settings)
+    options.update(_units(*units))
+    return options
+
+
+def md(mesh=None, parameters=None, *, scene=None, level=None, vertices=None, seed=None,
+       shape=None, coarse_grain=None, steps=None, tweezers_force_pN=None, relax=None,
+       residual_pN=None, temperature_K=None, thermostat_steps=None, mass_Da=None, dt_ns=None,
+       omega_dt=None, velocity_seed=None, sample_every=None, initial_temperature_K=None,
+       checkpoint_every=None, equilibration_steps=None, out=None, resume=False, progress=False,
+       mesh_units=None, scale_to_area_um2=None, skip_scale_check=None, **keywords):
+    """Thermal CGMD of `erythro md` (paper Eq. 13): the Gear predictor-corrector with the
+    Berendsen thermostat at temperature_K [300] (tau = thermostat_steps [300]), fictitious mass
+    mass_Da [1e7], for `steps` [10000], optionally under the tweezers force tweezers_force_pN
+    [0] on the 5% of vertices at each end along x. relax ["unloaded"]: "none", "unloaded"
+    (Newton at F = 0 first) or "loaded" (Newton at F). The keywords are the [md] keys of
+    docs/cli.md (initial_temperature_K defaults to temperature_K, equilibration_steps to half
+    the run); the network and `scene` as for tweezers_ramp. out: a directory for md.csv,
+    md.json, final.ply and the checkpoint (resume=True continues it) [a temporary one].
+
+    Returns md.json as a dict ("averages", "dt_ns", "completed", "failure", ...), with
+    "samples" (numpy arrays: step, time_ns, temperature_K, energy_pN_nm, kinetic_pN_nm,
+    residual_rms_pN, and under load axial_um, transverse_um), "final" and "mean" ((N, 3)
+    positions at the end and time-averaged), "start" (Mesh) and "triangles". Ctrl-C raises
+    KeyboardInterrupt (with `out`, the steps done are in its checkpoint).
+    """
+    settings = dict(steps=steps, tweezers_force_pN=tweezers_force_pN, relax=relax,
+                    residual_pN=residual_pN, temperature_K=temperature_K,
+                    thermostat_steps=thermostat_steps, mass_Da=mass_Da, dt_ns=dt_ns,
+                    omega_dt=omega_dt, velocity_seed=velocity_seed, sample_every=sample_every,
+                    initial_temperature_K=initial_temperature_K,
+                    checkpoint_every=checkpoint_every, equilibration_steps=equilibration_steps)
+    network = dict(level=level, vertices=vertices, seed=seed, shape=shape,
+                   coarse_grain=coarse_grain)
+    options = _cgmd_options(mesh, parameters, scene, out, progress,
+                            (mesh_units, scale_to_area_um2, skip_scale_check), network, settings)
+    options["resume"] = bool(resume)
+    return _erythro._md(options, keywords)
+
+
+def md_check(mesh=None, parameters=None, *, scene=None, level=None, vertices=None, seed=None,
+             shape=None, coarse_grain=None, forces_pN=None, newton_residual_pN=None,
+             damped_residual_pN=None, damped_max_steps=None, accuracy=None, thermal_steps=None,
+             thermal_start=None, equilibration_steps=None, temperature_K=None,
+             thermostat_steps=None, mass_Da=None, dt_ns=None, omega_dt=None, velocity_seed=None,
+             sample_every=None, out=None, progress=False, mesh_units=None,
+             scale_to_area_um2=None, skip_scale_check=None, **keywords):
+    """CGMD against Newton on the tweezers stretch, as `erythro md-check`: at each force in
+    forces_pN [0, 50, 100, 200], Newton (the reference), the damped CGMD run and FIRE (do they
+    reach Newton's minimum, and how fast) and thermal CGMD for thermal_steps [200000] (time
+    averages against Newton's diameters). The keywords are the [md_check] keys of docs/cli.md;
+    the network defaults to the coarse-grained 1,793-vertex one (level 4). out: a directory
+    for md_check.csv and the runs of each force [a temporary one].
+
+    Returns md_check.json as a dict ("forces": per force "newton", "damped", "fire", "md";
+    "settings", "vertices").
+    """
+    settings = dict(forces_pN=forces_pN, newton_residual_pN=newton_residual_pN,
+                    damped_residual_pN=damped_residual_pN, damped_max_steps=damped_max_steps,
+                    accuracy=accuracy, thermal_steps=thermal_steps, thermal_start=thermal_start,
+                    equilibration_steps=equilibration_steps, temperature_K=temperature_K,
+                    thermostat_steps=thermostat_steps, mass_Da=mass_Da, dt_ns=dt_ns,
+                    omega_dt=omega_dt, velocity_seed=velocity_seed, sample_every=sample_every)
+    network = dict(level=level, vertices=vertices, seed=seed, shape=shape,
+                   coarse_grain=coarse_grain)
+    options = _cgmd_options(mesh, parameters, scene, out, progress,
+                            (mesh_units, scale_to_area_um2, skip_scale_check), network, settings)
+    return _erythro._md_check(options, keywords)
 
 
 def _path_or_none(p):

@@ -16,6 +16,8 @@
 #include "studies/deflation.hpp"
 #include "studies/experiment.hpp"
 #include "studies/interrupt.hpp"
+#include "studies/md_check.hpp"
+#include "studies/md_study.hpp"
 #include "studies/relax_study.hpp"
 #include "studies/settings.hpp"
 #include "studies/stretch.hpp"
@@ -307,6 +309,86 @@ py::dict deflation_study(const py::dict& options, const py::dict& kw) {
   return out;
 }
 
+// A CGMD study (md or md-check) of the keywords: its [md] (or [md_check]) settings over the
+// scene's, the parameters (the tweezers set), the network; returns the start for run_*.
+template <class Study, class S>
+Start cgmd_study(const py::dict& options, const py::dict& kw,
+                 const std::vector<studies::Setting<S>>& table, const char* study_name,
+                 const char* key, Study& study) {
+  const studies::Scene scene = read_scene(options, study_name);
+  study.settings = study_settings(table, scene, key, options);
+  study.settings.plot = false;  // figures are the caller's
+  const ParameterOverrides given = merge_overrides(options["parameters"], kw);
+  study.parameters = resolve_parameters(scene, given, "tweezers");
+  study.reference_chosen =
+      given.count("reference") || scene.string("parameters.reference").has_value();
+  study.scene = scene.path();
+  Start start = start_network(options, scene, study.network, study.parameters.L0_nm);
+  study.network = start.spec;
+  scene.check_known();
+  return start;
+}
+
+// md.csv's columns as numpy arrays.
+py::dict sample_arrays(const std::vector<studies::MdSample>& samples, bool loaded) {
+  const auto n = static_cast<py::ssize_t>(samples.size());
+  py::array_t<int64_t> step(n);
+  py::array_t<double> t(n), T(n), U(n), K(n), res(n), ax(n), tr(n);
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const studies::MdSample& m = samples[i];
+    step.mutable_at(i) = m.step, t.mutable_at(i) = m.time_ns, T.mutable_at(i) = m.temperature_K;
+    U.mutable_at(i) = m.energy_pN_nm, K.mutable_at(i) = m.kinetic_pN_nm;
+    res.mutable_at(i) = m.residual_rms_pN, ax.mutable_at(i) = m.axial_um;
+    tr.mutable_at(i) = m.transverse_um;
+  }
+  py::dict d;
+  d["step"] = step, d["time_ns"] = t, d["temperature_K"] = T, d["energy_pN_nm"] = U;
+  d["kinetic_pN_nm"] = K, d["residual_rms_pN"] = res;
+  if (loaded) d["axial_um"] = ax, d["transverse_um"] = tr;
+  return d;
+}
+
+// erythro.md: studies::run_md_study, as `erythro md`.
+py::dict md_study(const py::dict& options, const py::dict& kw) {
+  studies::MdStudy study;
+  Start start = cgmd_study(options, kw, studies::md_settings(), "md", "md", study);
+  const studies::GivenStart in_memory{start.network, start.source};
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  studies::MdStudyResult r;
+  {
+    py::gil_scoped_release release;
+    const InterruptScope interrupts;
+    r = studies::run_md_study(study, dir.path(), option<bool>(options, "resume"),
+                              !option<bool>(options, "progress"),
+                              start.from_file_or_mesh ? &in_memory : nullptr);
+  }
+  if (r.md.interrupted) raise_keyboard_interrupt("erythro.md: interrupted");
+  py::dict out = to_python(r.md.summary);
+  out["samples"] = sample_arrays(r.md.samples, r.loaded);
+  out["final"] = from_points(minimizers::points(r.md.x));
+  if (r.md.mean_x.size() > 0) out["mean"] = from_points(minimizers::points(r.md.mean_x));
+  out["start"] = py::cast(r.start);
+  out["triangles"] = from_triangles(r.start.topology.triangles());
+  return out;
+}
+
+// erythro.md_check: studies::run_md_check, as `erythro md-check`.
+py::dict md_check_study(const py::dict& options, const py::dict& kw) {
+  studies::MdCheckStudy study;
+  Start start =
+      cgmd_study(options, kw, studies::md_check_settings(), "md-check", "md_check", study);
+  const studies::GivenStart in_memory{start.network, start.source};
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    const InterruptScope interrupts;
+    j = studies::run_md_check(study, dir.path(), !option<bool>(options, "progress"),
+                              start.from_file_or_mesh ? &in_memory : nullptr);
+  }
+  return to_python(j);
+}
+
 py::list read_experiment(const std::string& path) {
   py::list rows;
   for (const auto& p : studies::read_tweezers_csv(path)) {
@@ -325,6 +407,8 @@ void bind_studies(py::module_& m) {
   m.def("_tweezers_ramp", &tweezers_study, py::arg("options"), py::arg("parameters"));
   m.def("_deflation", &deflation_study, py::arg("options"), py::arg("parameters"));
   m.def("_read_experiment", &read_experiment, py::arg("path"));
+  m.def("_md", &md_study, py::arg("options"), py::arg("parameters"));
+  m.def("_md_check", &md_check_study, py::arg("options"), py::arg("parameters"));
   m.def(
       "tweezers_diameters",
       [](const py::handle& x, const py::handle& start, double fraction) {

@@ -127,3 +127,33 @@ def test_a_ramp_of_the_program_resumes_in_python(program, tmp_path):
         rows = list(csv.DictReader(f))
     assert [float(row["axial_um"]) for row in rows] == pytest.approx(
         list(r["curve"]["axial_um"]), rel=1e-9)  # the CSV has 10 digits
+
+
+def test_md_samples_a_thermostatted_run():
+    r = erythro.md(steps=300, tweezers_force_pN=20, relax="loaded", sample_every=50, **SMALL)
+    s = r["samples"]
+    assert list(s["step"]) == [0, 50, 100, 150, 200, 250, 300]
+    assert s["temperature_K"][0] == pytest.approx(300)  # the start velocities at T0
+    assert r["settings"]["initial_temperature_K"] == 300  # unset: T0
+    # From the minimum, half the kinetic energy goes into the potential at once (equipartition);
+    # the thermostat (tau = 300 steps) then brings T back towards T0.
+    assert 100 < r["averages"]["temperature_K"]["mean"] < 400
+    assert r["completed"] and not r["failure"] and r["relaxation"]["iterations"] >= 0
+    assert r["final"].shape == (500, 3) and r["mean"].shape == (500, 3)
+    assert np.all(np.isfinite(s["axial_um"])) and r["start"].vertices.shape == (500, 3)
+
+
+def test_md_settings_are_checked_by_key():
+    with pytest.raises(erythro.Error, match=r"omega_dt must be in \(0, 0.3\], not 0.5"):
+        erythro.md(omega_dt=0.5, **SMALL)
+    with pytest.raises(erythro.Error, match="relax: unknown value 'hot'"):
+        erythro.md(relax="hot", **SMALL)
+
+
+def test_md_check_compares_the_runs_with_newton():
+    r = erythro.md_check(forces_pN=[5], thermal_steps=200, damped_max_steps=200,
+                         damped_residual_pN=1e-3, **SMALL)
+    f = r["forces"][0]
+    assert f["force_pN"] == 5 and f["newton"]["converged"]
+    assert r["settings"]["equilibration_steps"] == 50  # unset: a quarter of thermal_steps
+    assert f["md"]["steps"] == 200 and f["damped"]["steps"] <= 200
