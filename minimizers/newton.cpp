@@ -82,7 +82,8 @@ struct Newton::Run {
     std::optional<Report> stop;
   };
   Checks check() {
-    Checks c{residual(g)};
+    Checks c;
+    c.res = residual(g);
     c.residual_ok = tol.residual_met(c.res.rms, c.res.max);
     // With an accuracy or decrement goal the residual alone does not end the run: the Newton
     // correction's estimates decide (correction_ok).

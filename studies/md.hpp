@@ -93,7 +93,7 @@ std::vector<Setting<S>> cgmd_key_settings() {
        .unit = "",
        .help = "steps between samples (rows of md.csv)",
        .lo = 1,
-       .hi = 1 << 30},
+       .hi = 1e9},
   };)
 }
 
