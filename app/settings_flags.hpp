@@ -1,7 +1,7 @@
 #pragma once
-// A study's settings table (studies/settings.hpp) as flags: one flag per entry, each given flag
-// overriding the scene's key. A boolean entry is a flag without a value; one named --no-... sets
-// its setting to false.
+// A study's settings table (studies/settings.hpp) as flags: one flag per entry that names one
+// (the others are scene keys only), each given flag overriding the scene's key. A boolean entry
+// is a flag without a value; one named --no-... sets its setting to false.
 #include <CLI/CLI.hpp>
 #include <map>
 #include <string>
@@ -18,6 +18,7 @@ class SettingFlags {
 
   void add_to(CLI::App& app) {
     for (const studies::Setting<S>& e : table_) {
+      if (!e.flag) continue;
       std::string help = e.help;
       if (*e.unit) help += std::string(" (") + e.unit + ")";
       if (!std::holds_alternative<bool S::*>(e.member))  // a flag's default is its absence
@@ -45,7 +46,7 @@ class SettingFlags {
   // (erythro::Error naming the flag).
   void apply(S& s) const {
     for (const studies::Setting<S>& e : table_) {
-      if (options_.at(e.key)->count() == 0) continue;
+      if (!e.flag || options_.at(e.key)->count() == 0) continue;
       std::visit(
           [&](auto m) {
             using T = std::decay_t<decltype(s.*m)>;

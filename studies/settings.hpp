@@ -2,11 +2,19 @@
 // A study's settings as one declarative table: each entry a member of the study's settings
 // struct with its scene key, flag, unit, range and help. The table drives the scene reader
 // (read_settings), the program's flags (app/settings_flags.hpp), the --dry-run JSON and the
-// checkpoint fingerprint (settings_json), and the key tables of docs/cli.md
+// checkpoint fingerprint (settings_json), the Python keywords, and the key tables of docs/cli.md
 // (settings_markdown, checked by a test). A new setting is one entry.
+//
+// Scene tables: a study's keys live in its own table ([stretch] force_max_pN: key
+// "force_max_pN", read with study "stretch"). A study whose keys span several tables (generate:
+// [start], [liquid], [surface], [schedule], [statistics]) names each key's table in the key
+// itself, "start.from", and is read with study "" (an undotted key is then a top-level one,
+// generate's `name`). A dotted key is read as written, nests in settings_json ({"start":
+// {"from": ...}}), and is the Python keyword start_from (keyword()).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -32,10 +40,10 @@ struct Setting {
   using Member =
       std::variant<double S::*, int S::*, int64_t S::*, uint64_t S::*, bool S::*, std::string S::*,
                    std::vector<double> S::*, std::vector<std::string> S::*>;
-  const char* key;   // in the study's scene table: [stretch] force_max_pN
-  const char* flag;  // --force-max
+  const char* key;             // in the study's scene table: [stretch] force_max_pN
+  const char* flag = nullptr;  // --force-max; none: a scene key (and Python keyword) only
   Member member;
-  const char* unit;  // "" for none
+  const char* unit = "";  // "" for none
   const char* help;
   // Numbers (each element of a list): lo < v (lo_open) or lo <= v, and v < hi (hi_open) or
   // v <= hi.
@@ -47,7 +55,27 @@ struct Setting {
   bool is_file = false;              // a path; in a scene, relative to the scene file
   bool infinite_ok = false;          // +inf is a value (a limit that is off)
   bool fingerprint = true;           // determines the study's result (checkpoints compare it)
+  // Whether the setting enters the result for these settings (a key of one surface shape only):
+  // settings_json leaves it out otherwise, so that a key without effect changes no fingerprint.
+  // None: always.
+  bool (*applies)(const S&) = nullptr;
 };
+
+// The scene key of an entry: `key` itself when it names its table (a dot) or the study has
+// none (`study` empty), else "study.key".
+template <class S>
+std::string scene_key(const Setting<S>& e, const std::string& study) {
+  const std::string key = e.key;
+  return study.empty() || key.find('.') != std::string::npos ? key : study + "." + key;
+}
+
+// The Python keyword of an entry: its key, "_" for the table's dot (start.from: start_from).
+template <class S>
+std::string keyword(const Setting<S>& e) {
+  std::string k = e.key;
+  std::replace(k.begin(), k.end(), '.', '_');
+  return k;
+}
 
 namespace detail {
 // A number as messages and docs show it: "200", "1e-07".
@@ -118,8 +146,11 @@ template <class S>
 void read_settings(const std::vector<Setting<S>>& table, const Scene& scene,
                    const std::string& study, S& s) {
   for (const Setting<S>& e : table) {
-    const std::string key = study + "." + e.key;
-    auto at = [&] { return scene.where(key, study) + ": " + study + "."; };
+    const std::string key = scene_key(e, study);
+    // "file:line: stretch." before "steps must be ...": the key's table where it is not in `key`.
+    auto at = [&] {
+      return scene.where(key, study) + ": " + key.substr(0, key.size() - std::strlen(e.key));
+    };
     bool found = false;
     std::visit(
         [&](auto m) {
@@ -148,14 +179,19 @@ void read_settings(const std::vector<Setting<S>>& table, const Scene& scene,
   }
 }
 
-// The settings by key, for --dry-run and outputs; `fingerprint_only`: those that determine the
-// result (a checkpoint's fingerprint).
+// The settings by key (a dotted key nested in its table), for --dry-run and outputs, those that
+// apply to `s` only; `fingerprint_only`: those that determine the result (a checkpoint's
+// fingerprint, a cache key).
 template <class S>
 nlohmann::json settings_json(const std::vector<Setting<S>>& table, const S& s,
                              bool fingerprint_only = false) {
   nlohmann::json j = nlohmann::json::object();
-  for (const Setting<S>& e : table)
-    if (e.fingerprint || !fingerprint_only) std::visit([&](auto m) { j[e.key] = s.*m; }, e.member);
+  for (const Setting<S>& e : table) {
+    if ((fingerprint_only && !e.fingerprint) || (e.applies && !e.applies(s))) continue;
+    std::string pointer = std::string("/") + e.key;
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    std::visit([&](auto m) { j[nlohmann::json::json_pointer(pointer)] = s.*m; }, e.member);
+  }
   return j;
 }
 
@@ -172,21 +208,25 @@ std::string value_text(const Setting<S>& e, const S& s) {
   return text.empty() ? "none" : text;
 }
 
-// The table of a study's keys for docs/cli.md: flag, scene key (study.key; `study` empty: a
-// study without a scene table, the key alone), meaning, unit, range, default.
+// The table of a study's keys for docs/cli.md: flag (- for a scene key only), scene key
+// (scene_key(); a study without a scene, `study` empty and no dotted key: the key alone),
+// meaning, unit, range, default.
 template <class S>
 std::string settings_markdown(const std::vector<Setting<S>>& table, const std::string& study,
                               const S& defaults = S()) {
+  const bool scene = !study.empty() || std::any_of(table.begin(), table.end(), [](const auto& e) {
+    return std::strchr(e.key, '.') != nullptr;
+  });
   std::ostringstream os;
-  os << "| flag | " << (study.empty() ? "key" : "scene key")
+  os << "| flag | " << (scene ? "scene key" : "key")
      << " | meaning | unit | range | default |\n|---|---|---|---|---|---|\n";
   for (const Setting<S>& e : table) {
     std::string range = detail::range_text(e);
     for (const std::string& c : e.choices) range += (range.empty() ? "" : ", ") + ("`" + c + "`");
     const std::string dflt = value_text(e, defaults);
-    os << "| `" << e.flag << "` | `" << (study.empty() ? "" : study + ".") << e.key << "` | "
-       << e.help << " | " << (*e.unit ? e.unit : "-") << " | " << (range.empty() ? "-" : range)
-       << " | " << dflt << " |\n";
+    os << "| " << (e.flag ? "`" + std::string(e.flag) + "`" : std::string("-")) << " | `"
+       << scene_key(e, study) << "` | " << e.help << " | " << (*e.unit ? e.unit : "-") << " | "
+       << (range.empty() ? "-" : range) << " | " << dflt << " |\n";
   }
   return os.str();
 }

@@ -1289,9 +1289,9 @@ TEST_F(Cli, GenerateSceneErrorsNameTheKey) {
       {"study = \"generate\"\n[schedule]\nkT_begin = 1\n",
        "bad.toml:3: unknown key 'schedule.kT_begin'"},
       {"study = \"generate\"\n[liquid]\npotential = \"water\"\n",
-       "liquid.potential: unknown liquid 'water'"},
+       "bad.toml:3: liquid.potential: unknown value 'water'"},
       {"study = \"generate\"\n[surface]\nshape = \"torus\"\n",
-       "surface.shape must be sphere, morph or mesh"},
+       "bad.toml:3: surface.shape: unknown value 'torus' (sphere, morph, mesh)"},
       {"study = \"generate\"\n[start]\nfrom = \"network\"\n", "needs start.network"},
       {"study = \"generate\"\n[schedule]\ndt_tau = 0.5\n", "schedule.dt_tau must be in (0, 0.1)"},
   };

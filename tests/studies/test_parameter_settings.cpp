@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -11,6 +12,7 @@
 #include "mesh/error.hpp"
 #include "studies/deflation.hpp"
 #include "studies/fig4.hpp"
+#include "studies/generate.hpp"
 #include "studies/parameter_settings.hpp"
 #include "studies/relax_study.hpp"
 #include "studies/scene.hpp"
@@ -103,6 +105,7 @@ TEST(StudySettings, DocsTablesAreTheTables) {
   expect_docs_table("deflate settings", settings_markdown(deflate_settings(), "deflate"));
   expect_docs_table("relax settings", settings_markdown(relax_run_settings(), ""));
   expect_docs_table("fig4 settings", settings_markdown(fig4_settings(), ""));
+  expect_docs_table("generate settings", settings_markdown(generate_settings(), ""));
   expect_docs_table("stopping settings", settings_markdown(stopping_settings(), "<study>"));
 }
 
@@ -136,6 +139,53 @@ TEST(StudySettings, SceneKeysAreReadAndChecked) {
               HasSubstr("s.toml:3: stretch.bending_models: unknown value 'eq5' (eq4, eq15)"));
   EXPECT_THAT(error("study = \"stretch\"\n[stretch]\nsolver = \"cg\"\n"),
               HasSubstr("unknown value 'cg' (newton, lbfgs, fire, cgmd)"));
+}
+
+// A table over several scene tables (generate's keys name theirs: "start.from"): each key read
+// from its table and checked at its line, the JSON nested by table, and a key that has no effect
+// on these settings (a morph key on the sphere) left out of it.
+TEST(StudySettings, KeysQualifiedByTheirSceneTable) {
+  using namespace erythro::studies;
+  const Scene scene = Scene::parse(
+      "study = \"generate\"\nname = \"n\"\n[start]\ndelete = 5\n[schedule]\nkT_start = 0.5\n"
+      "[surface]\nshape = \"sphere\"\nmorph_end = 0.5\n",
+      "g.toml");
+  const GenerateStudy g = GenerateStudy::from_scene(scene);
+  EXPECT_EQ(g.settings.delete_count, 5);
+  EXPECT_EQ(g.settings.kT_start, 0.5);
+  EXPECT_EQ(g.settings.morph_end, 0.5);
+  const nlohmann::json j = g.to_json();
+  EXPECT_EQ(j["name"], "n");
+  EXPECT_EQ(j["start"]["delete"], 5);
+  EXPECT_EQ(j["schedule"]["kT_start"].get<double>(), 0.5);
+  EXPECT_FALSE(j["surface"].contains("morph_end"));
+  EXPECT_EQ(j["surface"]["radius_end_nm"].get<double>(), 3270);
+  EXPECT_GT(j["liquid"]["sigma_nm"].get<double>(), 0);  // resolved: the LJ sigma of a0
+  auto error = [](const std::string& text) -> std::string {
+    try {
+      GenerateStudy::from_scene(Scene::parse(text, "g.toml")).to_json();
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_THAT(error("study = \"generate\"\n[schedule]\n\ndt_tau = 0.5\n"),
+              HasSubstr("g.toml:4: schedule.dt_tau must be in (0, 0.1), not 0.5"));
+  EXPECT_THAT(error("study = \"generate\"\n[start]\nfrom = \"disk\"\n"),
+              HasSubstr("g.toml:3: start.from: unknown value 'disk' (icosahedron, network, mesh)"));
+  EXPECT_THAT(error("study = \"generate\"\n[liquid]\nlattice_constant_nm = 0\nsigma_nm = 60\n"),
+              HasSubstr("exclude each other"));
+}
+
+// The cache key of a scene's network is a hash of its resolved settings; the settings table
+// keeps the key of every network generated before it (here the paper's Fig. 2 a).
+TEST(StudySettings, GenerateCacheKeyIsUnchanged) {
+  using namespace erythro::studies;
+  ::setenv("ERYTHRO_CACHE_DIR", "/nonexistent-cache", 1);
+  const GenerateStudy g =
+      GenerateStudy::from_scene(Scene::read(ERYTHRO_SOURCE_DIR "/studies/scenes/fig2a.toml"));
+  EXPECT_EQ(network_cache_file(g), "/nonexistent-cache/networks/fig2a-ac3fe422f32c4436.ply");
+  ::unsetenv("ERYTHRO_CACHE_DIR");
 }
 
 }  // namespace
