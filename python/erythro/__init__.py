@@ -29,7 +29,7 @@ Error.__module__ = "erythro"  # as users name it
 __all__ = [
     "Error", "Mesh", "Parameters", "Energy", "energy", "relax", "tweezers_ramp", "deflation",
     "read_mesh", "write_mesh", "parameter_keys", "paper_network", "sphere_network", "make_network",
-    "tweezers_diameters", "read_experiment", "MILLS2004",
+    "tweezers_diameters", "read_experiment", "MILLS2004", "generate", "fig4",
 ]
 
 #: Mills et al. (2004) optical-tweezers data (the file `erythro stretch` compares with).
@@ -225,6 +225,60 @@ def deflation(mesh=None, parameters=None, *, scene=None, level=None, vertices=No
                    progress=bool(progress), parameters=parameters)
     options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
     return _erythro._deflation(options, keywords)
+
+
+def generate(scene=None, *, mesh=None, out=None, progress=False, mesh_units=None,
+             scale_to_area_um2=None, skip_scale_check=None, **settings):
+    """A liquefied random network, as `erythro generate` (paper Figs. 2-3): a Lennard-Jones or
+    Stillinger-Weber liquid held on a surface, melted and quenched, its triangulation kept
+    Delaunay by edge flips.
+
+    scene: a generate scene (e.g. studies/scenes/fig2a.toml) [none: the defaults]. settings:
+      keywords over its keys, named by the key and its table (docs/cli.md, `erythro
+      generate`): start_from, start_icosahedron_level, start_delete, start_seed,
+      liquid_potential, surface_shape, surface_radius_end_nm, schedule_kT_start,
+      schedule_equilibrate_steps, statistics_r_c_nm, ...; an unknown keyword is an error.
+    mesh: a network file to re-liquefy on its own shape (the start and the surface), as --mesh.
+    out: a directory for network.ply, stats.json, ... [a temporary one]. The network is also
+      stored in the cache ($ERYTHRO_CACHE_DIR, else ~/.cache/erythro). progress prints the
+      stages on stderr. Runs to the end (Ctrl-C is seen after it).
+
+    Returns stats.json as a dict (degree histograms, link lengths, area, volume, kT_melt,
+    quench, settings, ...) with "mesh", the network as an erythro.Mesh.
+    """
+    options = dict(scene=_path_or_none(scene), mesh=_path_or_none(mesh), out=_path_or_none(out),
+                   progress=bool(progress))
+    options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
+    settings = {k: (_os.fspath(v) if isinstance(v, _os.PathLike) else v)
+                for k, v in settings.items()}
+    settings["statistics_plot"] = False  # figures are the caller's
+    return _erythro._generate(options, settings)
+
+
+def fig4(mesh=None, parameters=None, *, level=None, vertices=None, seed=None, solver=None,
+         accuracy=None, residual_pN=None, decrement_kBT=None, verify=None, out=None,
+         progress=False, mesh_units=None, scale_to_area_um2=None, skip_scale_check=False,
+         **keywords):
+    """Paper Fig. 4, as `erythro fig4`: a network on the analytic biconcave surface (Eq. 14),
+    relaxed with Eq. 4 and with Eq. 15 bending; how far each relaxed shape is from the surface
+    and from the other.
+
+    mesh: a network file on the biconcave surface (e.g. erythro.generate's network.ply of
+      studies/scenes/fig3a.toml) [generated: level 6, vertices 28673, seed 1, mapped onto
+      Eq. 14 by equal areas]. solver ["newton"], stopping (accuracy, ...) as for relax.
+      Parameters as for Energy (the tweezers set; reference="per_link" unless given).
+    out: a directory for fig4.json and the relaxed meshes [a temporary one].
+
+    Returns fig4.json as a dict ("analytic", "start", "eq4", "eq15", "eq4_vs_eq15",
+    "network"), each relaxation's with "relaxed" (an erythro.Mesh). Raises erythro.Error when
+    a relaxation ends without a verified minimum.
+    """
+    options = dict(mesh=_path_or_none(mesh), level=level, vertices=vertices, seed=seed,
+                   solver=solver, accuracy=accuracy, residual_pN=residual_pN,
+                   decrement_kBT=decrement_kBT, verify=verify, out=_path_or_none(out),
+                   progress=bool(progress), parameters=parameters)
+    options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
+    return _erythro._fig4(options, keywords)
 
 
 def _path_or_none(p):

@@ -15,6 +15,8 @@
 #include "mesh/io.hpp"
 #include "studies/deflation.hpp"
 #include "studies/experiment.hpp"
+#include "studies/fig4.hpp"
+#include "studies/generate.hpp"
 #include "studies/interrupt.hpp"
 #include "studies/relax_study.hpp"
 #include "studies/settings.hpp"
@@ -121,17 +123,15 @@ studies::Scene read_scene(const py::dict& options, const char* study) {
   return scene;
 }
 
-// A study's settings (its [stretch] or [deflate] table): the scene's keys over the defaults
-// of S, then each keyword given (not None) over them, checked by the study's own table
-// (studies/settings.hpp) as the program's flags are.
+// Each keyword of a study's table given (not None) over `s`, checked by the table
+// (studies/settings.hpp) as the program's flags are; a key qualified by its scene table is
+// the keyword start_from (studies::keyword).
 template <class S>
-S study_settings(const std::vector<studies::Setting<S>>& table, const studies::Scene& scene,
-                 const std::string& study, const py::dict& options) {
-  S s;
-  studies::read_settings(table, scene, study, s);
+void apply_keywords(const std::vector<studies::Setting<S>>& table, const py::dict& options, S& s) {
   for (const studies::Setting<S>& e : table) {
-    if (!options.contains(e.key) || options[e.key].is_none()) continue;
-    const py::handle v = options[e.key];
+    const std::string name = studies::keyword(e);
+    if (!options.contains(name) || options[name.c_str()].is_none()) continue;
+    const py::handle v = options[name.c_str()];
     std::visit(
         [&](auto m) {
           using T = std::decay_t<decltype(s.*m)>;
@@ -143,7 +143,7 @@ S study_settings(const std::vector<studies::Setting<S>>& table, const studies::S
               s.*m = v.cast<T>();
             }
           } catch (const py::cast_error&) {
-            throw Error(std::string(e.key) + ": expected " +
+            throw Error(name + ": expected " +
                         (std::is_same_v<T, std::string> ? "a string" : "a number or list") +
                         ", got " + std::string(py::str(v)));
           }
@@ -151,6 +151,16 @@ S study_settings(const std::vector<studies::Setting<S>>& table, const studies::S
         e.member);
     studies::check_settings<S>({e}, s, "");
   }
+}
+
+// A study's settings (its [stretch] or [deflate] table): the scene's keys over the defaults
+// of S, then the keywords over them.
+template <class S>
+S study_settings(const std::vector<studies::Setting<S>>& table, const studies::Scene& scene,
+                 const std::string& study, const py::dict& options) {
+  S s;
+  studies::read_settings(table, scene, study, s);
+  apply_keywords(table, options, s);
   return s;
 }
 
@@ -307,6 +317,61 @@ py::dict deflation_study(const py::dict& options, const py::dict& kw) {
   return out;
 }
 
+// erythro.generate: studies::run_generate, as `erythro generate`; `settings` holds only keywords
+// of its table (studies::generate_settings(): start_from, schedule_kT_start, ...).
+py::dict generate_study(const py::dict& options, const py::dict& settings) {
+  const auto& table = studies::generate_settings();
+  for (const auto& [k, v] : settings) {
+    const std::string name = py::str(k);
+    if (std::none_of(table.begin(), table.end(),
+                     [&](const auto& e) { return studies::keyword(e) == name; })) {
+      std::string known;
+      for (const auto& e : table) known += (known.empty() ? "" : ", ") + studies::keyword(e);
+      throw Error("erythro.generate: unknown keyword '" + name + "' (known: " + known + ")");
+    }
+  }
+  const studies::Scene scene = read_scene(options, "generate");
+  const auto mesh = as_path(options["mesh"]);
+  studies::GenerateStudy study = studies::GenerateStudy::from_scene(scene, mesh.value_or(""));
+  apply_keywords(table, settings, study.settings);
+  study.units = units_over(options, study.units);
+  if (!study.settings.reads_mesh() && (study.units.unit || study.units.scale_to_area_um2))
+    throw Error("mesh_units and scale_to_area_um2 apply to mesh files, and this study reads none");
+  scene.check_known();
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  studies::GenerateResult r;
+  {
+    py::gil_scoped_release release;
+    r = studies::run_generate(study, dir.path(), option<bool>(options, "progress"));
+  }
+  py::dict out = to_python(r.stats);
+  out["mesh"] = py::cast(r.network);
+  return out;
+}
+
+// erythro.fig4: studies::run_fig4, as `erythro fig4`, with the relaxed meshes it writes.
+py::dict fig4_study(const py::dict& options, const py::dict& kw) {
+  const studies::Scene no_scene;
+  studies::Fig4Study study;
+  study.settings = study_settings(studies::fig4_settings(), no_scene, "", options);
+  study.units = mesh_units(options);
+  const ParameterOverrides given = merge_overrides(options["parameters"], kw);
+  study.parameters = resolve_parameters(no_scene, given);
+  study.reference_chosen = given.count("reference") > 0;
+  study.stopping = stopping(options, no_scene, "");
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    j = studies::run_fig4(study, dir.path(), !option<bool>(options, "progress"));
+  }
+  py::dict out = to_python(j);
+  for (const char* model : {"eq4", "eq15"})  // binary PLY: exact
+    out[model].cast<py::dict>()["relaxed"] =
+        py::cast(mesh::read_surface(dir.path() + "/fig4_" + model + ".ply"));
+  return out;
+}
+
 py::list read_experiment(const std::string& path) {
   py::list rows;
   for (const auto& p : studies::read_tweezers_csv(path)) {
@@ -324,6 +389,8 @@ void bind_studies(py::module_& m) {
   m.def("_relax", &relax_study, py::arg("mesh"), py::arg("options"), py::arg("parameters"));
   m.def("_tweezers_ramp", &tweezers_study, py::arg("options"), py::arg("parameters"));
   m.def("_deflation", &deflation_study, py::arg("options"), py::arg("parameters"));
+  m.def("_generate", &generate_study, py::arg("options"), py::arg("settings"));
+  m.def("_fig4", &fig4_study, py::arg("options"), py::arg("parameters"));
   m.def("_read_experiment", &read_experiment, py::arg("path"));
   m.def(
       "tweezers_diameters",

@@ -127,3 +127,47 @@ def test_a_ramp_of_the_program_resumes_in_python(program, tmp_path):
         rows = list(csv.DictReader(f))
     assert [float(row["axial_um"]) for row in rows] == pytest.approx(
         list(r["curve"]["axial_um"]), rel=1e-9)  # the CSV has 10 digits
+
+
+# A liquefied network at test size (449 particles, as tests/studies/test_cli.cpp's): the
+# settings as keywords named by their scene table (start_delete is [start] delete).
+SMALL_LIQUID = dict(start_icosahedron_level=3, start_delete=193, surface_radius_start_nm=492.4,
+                    surface_radius_end_nm=404.6, schedule_transform_steps=1000,
+                    schedule_kT_start=0.8, schedule_kT_step=0.4, schedule_stage_steps=500,
+                    schedule_equilibrate_steps=1000)
+
+
+def test_generate_makes_a_network_and_its_statistics(tmp_path, monkeypatch):
+    monkeypatch.setenv("ERYTHRO_CACHE_DIR", str(tmp_path / "cache"))
+    g = erythro.generate(out=tmp_path / "g", **SMALL_LIQUID)
+    assert g["vertices"] == 449 and g["mesh"].num_vertices == 449
+    assert g["settings"]["start"]["delete"] == 193
+    assert g["triangulation_degree_histogram"]["6"] > 50  # a Lennard-Jones inherent structure
+    assert sum(g["degree_histogram"].values()) == pytest.approx(100)
+    assert g["area_um2"] == pytest.approx(g["mesh"].area_nm2 * 1e-6, rel=1e-12)
+    assert (tmp_path / "g" / "stats.json").exists()
+    assert list((tmp_path / "cache" / "networks").glob("network-*.ply"))
+
+
+def test_generate_reads_scenes_and_refuses_bad_keywords(tmp_path):
+    scene = tmp_path / "bad.toml"
+    scene.write_text('study = "generate"\n[schedule]\ndt_tau = 0.5\n')
+    with pytest.raises(erythro.Error, match=r"bad.toml:3: schedule.dt_tau must be in \(0, 0.1\)"):
+        erythro.generate(scene=scene)
+    with pytest.raises(erythro.Error, match="unknown keyword 'kT_start'.*schedule_kT_start"):
+        erythro.generate(kT_start=1)
+    with pytest.raises(erythro.Error, match="start.from: unknown value 'disk'"):
+        erythro.generate(start_from="disk")
+    with pytest.raises(erythro.Error, match="mesh files"):
+        erythro.generate(mesh_units="um")
+
+
+def test_fig4_relaxes_both_bending_models_from_the_surface():
+    f = erythro.fig4(level=3, vertices=500, seed=1)
+    assert f["start"]["distance_max_nm"] < 1e-6  # mapped onto Eq. 14
+    assert f["network"]["vertices"] == 500
+    for model in ("eq4", "eq15"):
+        assert f[model]["minimum"] == "verified"
+        assert f[model]["relaxed"].num_vertices == 500
+        assert f[model]["diameter_um"] == pytest.approx(f["analytic"]["diameter_um"], rel=0.1)
+        assert f[model]["distance_max_nm"] > 0  # relaxed off the surface (a coarse network)
