@@ -1,6 +1,7 @@
 # erythro::studies: the paper's studies as library calls (the program is app/).
 add_library(erythro_studies
   checkpoint.cpp
+  demo.cpp
   deflation.cpp
   experiment.cpp
   fig4.cpp
