@@ -319,6 +319,61 @@ py::dict deflation_study(const py::dict& options, const py::dict& kw) {
   return out;
 }
 
+// erythro.generate: studies::run_generate, as `erythro generate`; `settings` holds only keywords
+// of its table (studies::generate_settings(): start_from, schedule_kT_start, ...).
+py::dict generate_study(const py::dict& options, const py::dict& settings) {
+  const auto& table = studies::generate_settings();
+  for (const auto& [k, v] : settings) {
+    const std::string name = py::str(k);
+    if (std::none_of(table.begin(), table.end(),
+                     [&](const auto& e) { return studies::keyword(e) == name; })) {
+      std::string known;
+      for (const auto& e : table) known += (known.empty() ? "" : ", ") + studies::keyword(e);
+      throw Error("erythro.generate: unknown keyword '" + name + "' (known: " + known + ")");
+    }
+  }
+  const studies::Scene scene = read_scene(options, "generate");
+  const auto mesh = as_path(options["mesh"]);
+  studies::GenerateStudy study = studies::GenerateStudy::from_scene(scene, mesh.value_or(""));
+  apply_keywords(table, settings, study.settings);
+  study.units = units_over(options, study.units);
+  if (!study.settings.reads_mesh() && (study.units.unit || study.units.scale_to_area_um2))
+    throw Error("mesh_units and scale_to_area_um2 apply to mesh files, and this study reads none");
+  scene.check_known();
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  studies::GenerateResult r;
+  {
+    py::gil_scoped_release release;
+    r = studies::run_generate(study, dir.path(), option<bool>(options, "progress"));
+  }
+  py::dict out = to_python(r.stats);
+  out["mesh"] = py::cast(r.network);
+  return out;
+}
+
+// erythro.fig4: studies::run_fig4, as `erythro fig4`, with the relaxed meshes it writes.
+py::dict fig4_study(const py::dict& options, const py::dict& kw) {
+  const studies::Scene no_scene;
+  studies::Fig4Study study;
+  study.settings = study_settings(studies::fig4_settings(), no_scene, "", options);
+  study.units = mesh_units(options);
+  const ParameterOverrides given = merge_overrides(options["parameters"], kw);
+  study.parameters = resolve_parameters(no_scene, given);
+  study.reference_chosen = given.count("reference") > 0;
+  study.stopping = stopping(options, no_scene, "");
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    j = studies::run_fig4(study, dir.path(), !option<bool>(options, "progress"));
+  }
+  py::dict out = to_python(j);
+  for (const char* model : {"eq4", "eq15"})  // binary PLY: exact
+    out[model].cast<py::dict>()["relaxed"] =
+        py::cast(mesh::read_surface(dir.path() + "/fig4_" + model + ".ply"));
+  return out;
+}
+
 // A CGMD study (md or md-check) of the keywords: its [md] (or [md_check]) settings over the
 // scene's, the parameters (the tweezers set), the network; returns the start for run_*.
 template <class Study, class S>
@@ -388,67 +443,15 @@ py::dict md_check_study(const py::dict& options, const py::dict& kw) {
   Start start =
       cgmd_study(options, kw, studies::md_check_settings(), "md-check", "md_check", study);
   const studies::GivenStart in_memory{start.network, start.source};
-
-  // erythro.generate: studies::run_generate, as `erythro generate`; `settings` holds only keywords
-  // of its table (studies::generate_settings(): start_from, schedule_kT_start, ...).
-  py::dict generate_study(const py::dict& options, const py::dict& settings) {
-    const auto& table = studies::generate_settings();
-    for (const auto& [k, v] : settings) {
-      const std::string name = py::str(k);
-      if (std::none_of(table.begin(), table.end(),
-                       [&](const auto& e) { return studies::keyword(e) == name; })) {
-        std::string known;
-        for (const auto& e : table) known += (known.empty() ? "" : ", ") + studies::keyword(e);
-        throw Error("erythro.generate: unknown keyword '" + name + "' (known: " + known + ")");
-      }
-    }
-    const studies::Scene scene = read_scene(options, "generate");
-    const auto mesh = as_path(options["mesh"]);
-    studies::GenerateStudy study = studies::GenerateStudy::from_scene(scene, mesh.value_or(""));
-    apply_keywords(table, settings, study.settings);
-    study.units = units_over(options, study.units);
-    if (!study.settings.reads_mesh() && (study.units.unit || study.units.scale_to_area_um2))
-      throw Error(
-          "mesh_units and scale_to_area_um2 apply to mesh files, and this study reads none");
-    scene.check_known();
-    const OutputDir dir(optional_option<std::string>(options, "out"));
-    studies::GenerateResult r;
-    {
-      py::gil_scoped_release release;
-      r = studies::run_generate(study, dir.path(), option<bool>(options, "progress"));
-    }
-    py::dict out = to_python(r.stats);
-    out["mesh"] = py::cast(r.network);
-    return out;
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    const InterruptScope interrupts;
+    j = studies::run_md_check(study, dir.path(), !option<bool>(options, "progress"),
+                              start.from_file_or_mesh ? &in_memory : nullptr);
   }
-
-  // erythro.fig4: studies::run_fig4, as `erythro fig4`, with the relaxed meshes it writes.
-  py::dict fig4_study(const py::dict& options, const py::dict& kw) {
-    const studies::Scene no_scene;
-    studies::Fig4Study study;
-    study.settings = study_settings(studies::fig4_settings(), no_scene, "", options);
-    study.units = mesh_units(options);
-    const ParameterOverrides given = merge_overrides(options["parameters"], kw);
-    study.parameters = resolve_parameters(no_scene, given);
-    study.reference_chosen = given.count("reference") > 0;
-    study.stopping = stopping(options, no_scene, "");
-    const OutputDir dir(optional_option<std::string>(options, "out"));
-    nlohmann::json j;
-    {
-      py::gil_scoped_release release;
-      const InterruptScope interrupts;
-      j = studies::run_md_check(study, dir.path(), !option<bool>(options, "progress"),
-                                start.from_file_or_mesh ? &in_memory : nullptr);
-    }
-    return to_python(j);
-
-    j = studies::run_fig4(study, dir.path(), !option<bool>(options, "progress"));
-  }
-  py::dict out = to_python(j);
-  for (const char* model : {"eq4", "eq15"})  // binary PLY: exact
-    out[model].cast<py::dict>()["relaxed"] =
-        py::cast(mesh::read_surface(dir.path() + "/fig4_" + model + ".ply"));
-  return out;
+  return to_python(j);
 }
 
 py::list read_experiment(const std::string& path) {
@@ -470,9 +473,9 @@ void bind_studies(py::module_& m) {
   m.def("_deflation", &deflation_study, py::arg("options"), py::arg("parameters"));
   m.def("_generate", &generate_study, py::arg("options"), py::arg("settings"));
   m.def("_fig4", &fig4_study, py::arg("options"), py::arg("parameters"));
-  m.def("_read_experiment", &read_experiment, py::arg("path"));
   m.def("_md", &md_study, py::arg("options"), py::arg("parameters"));
   m.def("_md_check", &md_check_study, py::arg("options"), py::arg("parameters"));
+  m.def("_read_experiment", &read_experiment, py::arg("path"));
   m.def(
       "tweezers_diameters",
       [](const py::handle& x, const py::handle& start, double fraction) {
