@@ -8,6 +8,7 @@
 #include "core/moduli.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
+#include "studies/interrupt.hpp"
 #include "studies/network.hpp"
 
 namespace erythro::studies {
@@ -103,6 +104,7 @@ mesh::Points relax_model(const Fig4Study& study, const core::Parameters& base,
   RelaxSettings settings;
   settings.solver = solver_from_string(study.settings.solver);
   study.stopping.apply_to(settings);
+  settings.stop = interrupted;  // SIGINT where a caller catches it (the Python module)
   if (!quiet) settings.log = &std::cerr;
   if (!quiet) std::cerr << "fig4: relaxing with " << core::to_string(model) << " bending\n";
   const minimizers::Report r = relax(energy, x, settings);

@@ -14,6 +14,7 @@
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "mesh/network_stats.hpp"
+#include "studies/interrupt.hpp"
 #include "studies/network.hpp"
 
 namespace erythro::studies {
@@ -456,8 +457,12 @@ Generated generate(const GenerateStudy& study, bool progress) {
   sched.criterion =
       s.shape == "sphere" ? mesh::FlipCriterion::projected_sphere : mesh::FlipCriterion::angles;
   Generated g;
-  g.result = mesh::liquefy(start, potential, sched, s.seed,
-                           progress ? mesh::LiquefyProgress(print_stage) : mesh::LiquefyProgress());
+  // Each stage is a point to stop at on SIGINT (the Python module's Ctrl-C): a melt of the paper's
+  // network takes minutes.
+  g.result = mesh::liquefy(start, potential, sched, s.seed, [&](const mesh::LiquefyStage& st) {
+    if (progress) print_stage(st);
+    if (interrupted()) throw Interrupted();
+  });
   g.start = std::move(start);
   g.lattice_constant_nm = s.lattice_constant_nm;
   return g;

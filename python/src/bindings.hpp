@@ -2,6 +2,9 @@
 // The parts of the module, each registered by its own file.
 #include <pybind11/pybind11.h>
 
+#include <optional>
+#include <string>
+
 namespace erythro::python {
 
 void bind_energy(pybind11::module_& m);   // energy.cpp
@@ -24,5 +27,27 @@ class InterruptScope {
 
 // Raises KeyboardInterrupt in Python (call with the GIL held).
 [[noreturn]] void raise_keyboard_interrupt(const char* what);
+
+// Runs a long study call as every binding does: without the GIL, with SIGINT (Ctrl-C) turned
+// into the stop request the studies poll (studies::interrupted). An interrupted call raises
+// KeyboardInterrupt("<what>: interrupted"), whatever the study did on the way out (returned
+// early, threw RelaxStopped or Interrupted): what it keeps is in its outputs and checkpoint.
+template <class Call>
+auto run_study(const char* what, Call&& call) -> decltype(call()) {
+  std::optional<decltype(call())> result;
+  bool stopped = false;
+  {
+    pybind11::gil_scoped_release release;
+    const InterruptScope interrupts;
+    try {
+      result.emplace(call());
+    } catch (...) {
+      if (!interrupts.stopped()) throw;  // an error of the study's own
+    }
+    stopped = interrupts.stopped();
+  }
+  if (stopped) raise_keyboard_interrupt((std::string(what) + ": interrupted").c_str());
+  return std::move(*result);
+}
 
 }  // namespace erythro::python

@@ -192,20 +192,10 @@ py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::
   study.stopping = stopping(options, no_scene, "");
   const bool coarse_grain = option<bool>(options, "coarse_grain");
   const bool quiet = !option<bool>(options, "progress");
-  studies::RelaxOutcome r;
-  bool stopped = false;
-  {
-    py::gil_scoped_release release;
-    const InterruptScope interrupts;
-    try {
-      r = studies::relax_network(std::move(in.network), study, coarse_grain, quiet,
-                                 studies::interrupted);
-    } catch (const studies::RelaxStopped&) {
-      stopped = true;
-    }
-    stopped = stopped || interrupts.stopped();
-  }
-  if (stopped) raise_keyboard_interrupt("erythro.relax: interrupted");
+  studies::RelaxOutcome r = run_study("erythro.relax", [&] {
+    return studies::relax_network(std::move(in.network), study, coarse_grain, quiet,
+                                  studies::interrupted);
+  });
   if (in.source == "mesh") r.summary.erase("mesh");  // not from a file
   py::dict out = to_python(r.summary);
   out["vertices"] = from_points(r.relaxed.x);
@@ -252,15 +242,11 @@ py::dict tweezers_study(const py::dict& options, const py::dict& kw) {
   scene.check_known();
   const studies::GivenStart in_memory{start.network, start.source};
   const OutputDir dir(optional_option<std::string>(options, "out"));
-  studies::StretchResult r;
-  {
-    py::gil_scoped_release release;
-    const InterruptScope interrupts;
-    r = studies::run_stretch(study, dir.path(), option<bool>(options, "resume"),
-                             !option<bool>(options, "progress"),
-                             start.from_file_or_mesh ? &in_memory : nullptr);
-  }
-  if (r.interrupted) raise_keyboard_interrupt("erythro.tweezers_ramp: interrupted");
+  const studies::StretchResult r = run_study("erythro.tweezers_ramp", [&] {
+    return studies::run_stretch(study, dir.path(), option<bool>(options, "resume"),
+                                !option<bool>(options, "progress"),
+                                start.from_file_or_mesh ? &in_memory : nullptr);
+  });
   const std::string& model = r.models.front();
   const studies::RampResult& ramp = r.ramps.at(model);
   nlohmann::json j = r.summaries.at(model);
@@ -291,20 +277,11 @@ py::dict deflation_study(const py::dict& options, const py::dict& kw) {
   scene.check_known();
   const studies::GivenStart in_memory{start.network, start.source};
   const OutputDir dir(optional_option<std::string>(options, "out"));
-  nlohmann::json j;
   mesh::Surface sphere;
-  bool stopped = false;
-  {
-    py::gil_scoped_release release;
-    const InterruptScope interrupts;
-    try {
-      j = studies::run_deflate(study, dir.path(), !option<bool>(options, "progress"),
-                               start.from_file_or_mesh ? &in_memory : nullptr, &sphere);
-    } catch (const studies::RelaxStopped&) {
-      stopped = true;
-    }
-  }
-  if (stopped) raise_keyboard_interrupt("erythro.deflation: interrupted");
+  const nlohmann::json j = run_study("erythro.deflation", [&] {
+    return studies::run_deflate(study, dir.path(), !option<bool>(options, "progress"),
+                                start.from_file_or_mesh ? &in_memory : nullptr, &sphere);
+  });
   py::dict out = to_python(j);
   // Each branch's end state, from the mesh run_deflation wrote (binary PLY: exact).
   for (py::handle c : out["cases"].cast<py::list>()) {
@@ -341,11 +318,9 @@ py::dict generate_study(const py::dict& options, const py::dict& settings) {
     throw Error("mesh_units and scale_to_area_um2 apply to mesh files, and this study reads none");
   scene.check_known();
   const OutputDir dir(optional_option<std::string>(options, "out"));
-  studies::GenerateResult r;
-  {
-    py::gil_scoped_release release;
-    r = studies::run_generate(study, dir.path(), option<bool>(options, "progress"));
-  }
+  const studies::GenerateResult r = run_study("erythro.generate", [&] {
+    return studies::run_generate(study, dir.path(), option<bool>(options, "progress"));
+  });
   py::dict out = to_python(r.stats);
   out["mesh"] = py::cast(r.network);
   return out;
@@ -362,11 +337,9 @@ py::dict fig4_study(const py::dict& options, const py::dict& kw) {
   study.reference_chosen = given.count("reference") > 0;
   study.stopping = stopping(options, no_scene, "");
   const OutputDir dir(optional_option<std::string>(options, "out"));
-  nlohmann::json j;
-  {
-    py::gil_scoped_release release;
-    j = studies::run_fig4(study, dir.path(), !option<bool>(options, "progress"));
-  }
+  const nlohmann::json j = run_study("erythro.fig4", [&] {
+    return studies::run_fig4(study, dir.path(), !option<bool>(options, "progress"));
+  });
   py::dict out = to_python(j);
   for (const char* model : {"eq4", "eq15"})  // binary PLY: exact
     out[model].cast<py::dict>()["relaxed"] =
@@ -419,15 +392,11 @@ py::dict md_study(const py::dict& options, const py::dict& kw) {
   Start start = cgmd_study(options, kw, studies::md_settings(), "md", "md", study);
   const studies::GivenStart in_memory{start.network, start.source};
   const OutputDir dir(optional_option<std::string>(options, "out"));
-  studies::MdStudyResult r;
-  {
-    py::gil_scoped_release release;
-    const InterruptScope interrupts;
-    r = studies::run_md_study(study, dir.path(), option<bool>(options, "resume"),
-                              !option<bool>(options, "progress"),
-                              start.from_file_or_mesh ? &in_memory : nullptr);
-  }
-  if (r.md.interrupted) raise_keyboard_interrupt("erythro.md: interrupted");
+  const studies::MdStudyResult r = run_study("erythro.md", [&] {
+    return studies::run_md_study(study, dir.path(), option<bool>(options, "resume"),
+                                 !option<bool>(options, "progress"),
+                                 start.from_file_or_mesh ? &in_memory : nullptr);
+  });
   py::dict out = to_python(r.md.summary);
   out["samples"] = sample_arrays(r.md.samples, r.loaded);
   out["final"] = from_points(minimizers::points(r.md.x));
@@ -444,14 +413,10 @@ py::dict md_check_study(const py::dict& options, const py::dict& kw) {
       cgmd_study(options, kw, studies::md_check_settings(), "md-check", "md_check", study);
   const studies::GivenStart in_memory{start.network, start.source};
   const OutputDir dir(optional_option<std::string>(options, "out"));
-  nlohmann::json j;
-  {
-    py::gil_scoped_release release;
-    const InterruptScope interrupts;
-    j = studies::run_md_check(study, dir.path(), !option<bool>(options, "progress"),
-                              start.from_file_or_mesh ? &in_memory : nullptr);
-  }
-  return to_python(j);
+  return to_python(run_study("erythro.md_check", [&] {
+    return studies::run_md_check(study, dir.path(), !option<bool>(options, "progress"),
+                                 start.from_file_or_mesh ? &in_memory : nullptr);
+  }));
 }
 
 py::list read_experiment(const std::string& path) {

@@ -84,12 +84,19 @@ def test_ctrl_c_stops_a_ramp_and_its_checkpoint_resumes(tmp_path):
     import os
     import signal
     import threading
+    import time
 
-    timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
+    # The signal once a step is in the checkpoint (a fixed delay raced a loaded machine).
+    def interrupt_after_the_first_step():
+        while not list(tmp_path.glob("**/tweezers.checkpoint")):
+            time.sleep(0.02)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    watcher = threading.Thread(target=interrupt_after_the_first_step, daemon=True)
+    watcher.start()
     with pytest.raises(KeyboardInterrupt, match="tweezers_ramp: interrupted"):
         erythro.tweezers_ramp(force_max_pN=200, steps=40, out=tmp_path, **SMALL)
-    timer.join()
+    watcher.join()
     # The steps done are in the checkpoint; resuming finishes the same ramp.
     r = erythro.tweezers_ramp(force_max_pN=200, steps=40, out=tmp_path, resume=True, **SMALL)
     assert r["resumed_steps"] > 0 and len(r["curve"]["force_pN"]) == 41
@@ -201,3 +208,22 @@ def test_fig4_relaxes_both_bending_models_from_the_surface():
         assert f[model]["relaxed"].num_vertices == 500
         assert f[model]["diameter_um"] == pytest.approx(f["analytic"]["diameter_um"], rel=0.1)
         assert f[model]["distance_max_nm"] > 0  # relaxed off the surface (a coarse network)
+
+
+def test_ctrl_c_stops_the_generator_between_stages(tmp_path, monkeypatch):
+    import os
+    import signal
+    import threading
+    import time
+
+    monkeypatch.setenv("ERYTHRO_CACHE_DIR", str(tmp_path / "cache"))
+    long_hold = dict(SMALL_LIQUID, schedule_equilibrate_steps=10_000_000)  # hours, uninterrupted
+    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt, match="erythro.generate: interrupted"):
+        erythro.generate(out=tmp_path / "g", **long_hold)
+    timer.join()
+    assert time.monotonic() - t0 < 60
+    assert not (tmp_path / "g" / "stats.json").exists()  # nothing half-written
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
