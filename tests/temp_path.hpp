@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <system_error>
 
@@ -33,6 +34,13 @@ inline const std::filesystem::path& process_temp_dir() {
 // A file `name` in this process's temporary directory.
 inline std::string temp_path(const std::string& name) {
   return (process_temp_dir() / name).string();
+}
+
+// Writes `text` to temp_path(name) and returns the path.
+inline std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = temp_path(name);
+  std::ofstream(path) << text;
+  return path;
 }
 
 }  // namespace erythro::test_support

@@ -15,12 +15,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string p = test_support::temp_path(name);
-  std::ofstream(p) << text;
-  return p;
-}
-
 std::string error_of(const std::string& path) {
   try {
     read_numeric_csv(path, {"a", "b"}, "the table");
@@ -46,14 +40,16 @@ TEST(Csv, SplitsAndTrimsCells) {
 }
 
 TEST(Csv, ReadsNamedColumnsInAnyOrderWithTheirLines) {
-  const auto rows = read_numeric_csv(write_temp("ok.csv", "note,b,a\nx,2,1\n\n y ,4.5,-3e2\n"),
-                                     {"a", "b"}, "the table");
+  const auto rows =
+      read_numeric_csv(test_support::write_temp("ok.csv", "note,b,a\nx,2,1\n\n y ,4.5,-3e2\n"),
+                       {"a", "b"}, "the table");
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].line, 2);
   EXPECT_EQ(rows[0].values, (std::vector<double>{1, 2}));
   EXPECT_EQ(rows[1].line, 4);  // the blank line 3 is skipped, not renumbered
   EXPECT_EQ(rows[1].values, (std::vector<double>{-300, 4.5}));
-  EXPECT_TRUE(read_numeric_csv(write_temp("header.csv", "a,b\n"), {"a", "b"}, "t").empty());
+  EXPECT_TRUE(
+      read_numeric_csv(test_support::write_temp("header.csv", "a,b\n"), {"a", "b"}, "t").empty());
 }
 
 TEST(Csv, EveryErrorNamesFileLineAndColumn) {
@@ -70,7 +66,7 @@ TEST(Csv, EveryErrorNamesFileLineAndColumn) {
       {"blank.csv", "a,b\n,1\n", "blank.csv:2: '' is not a finite number (a)"},
   };
   for (const Bad& b : cases)
-    EXPECT_THAT(error_of(write_temp(b.name, b.text)), HasSubstr(b.what)) << b.name;
+    EXPECT_THAT(error_of(test_support::write_temp(b.name, b.text)), HasSubstr(b.what)) << b.name;
   EXPECT_THAT(error_of(test_support::temp_path("missing.csv")),
               HasSubstr("missing.csv: cannot open the table"));
 }

@@ -174,12 +174,6 @@ void expect_agree(const core::ModulusPair& m, double tol, const std::string& wha
       << what << ": measured " << m.measured << ", closed form " << m.closed_form;
 }
 
-std::string write_file(const std::string& name, const std::string& text) {
-  const std::string path = test_support::temp_path(name);
-  std::ofstream(path) << text;
-  return path;
-}
-
 std::string error_of(const std::function<void()>& f) {
   try {
     f();
@@ -627,8 +621,8 @@ TEST(LinkLaws, DefaultIsThePapersWlcUnchanged) {
 
 TEST(LinkLaws, TableCsvIsReadStrictly) {
   // Columns in any order, extra columns ignored, blank lines skipped, spaces trimmed.
-  const auto t = core::read_link_table_csv(
-      write_file("good.csv", "force_pN,note,extension_nm\n0,start,0\n0.5, a , 10 \n\n1.25,b,25\n"));
+  const auto t = core::read_link_table_csv(test_support::write_temp(
+      "good.csv", "force_pN,note,extension_nm\n0,start,0\n0.5, a , 10 \n\n1.25,b,25\n"));
   ASSERT_EQ(t->size(), 3);
   EXPECT_EQ(t->extension_nm(), (std::vector<double>{0, 10, 25}));
   EXPECT_EQ(t->force_pN(), (std::vector<double>{0, 0.5, 1.25}));
@@ -652,7 +646,7 @@ TEST(LinkLaws, TableCsvIsReadStrictly) {
       {"one.csv", "extension_nm,force_pN\n0,0\n", "one.csv:", "at least two"},
   };
   for (const Bad& b : cases) {
-    const std::string path = write_file(b.name, b.text);
+    const std::string path = test_support::write_temp(b.name, b.text);
     const std::string msg = error_of([&] { core::read_link_table_csv(path); });
     EXPECT_THAT(msg, HasSubstr(std::string(b.where))) << b.name;
     EXPECT_THAT(msg, HasSubstr(path)) << b.name;

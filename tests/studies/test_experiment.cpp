@@ -13,12 +13,6 @@ using studies::TweezersPoint;
 
 namespace {
 
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string p = test_support::temp_path(name);
-  std::ofstream(p) << text;
-  return p;
-}
-
 std::string error_of(const std::string& path) {
   try {
     studies::read_tweezers_csv(path);
@@ -41,26 +35,28 @@ TEST(Experiment, ReadsTheShippedMillsData) {
 }
 
 TEST(Experiment, ColumnsInAnyOrderAndBadRowsNamed) {
-  const auto ok = studies::read_tweezers_csv(
-      write_temp("order.csv",
-                 "transverse_err_um,force_pN,note,axial_um,transverse_um,axial_err_um\n"
-                 "0.1,50,x,12,5,0.2\n"));
+  const auto ok = studies::read_tweezers_csv(test_support::write_temp(
+      "order.csv",
+      "transverse_err_um,force_pN,note,axial_um,transverse_um,axial_err_um\n"
+      "0.1,50,x,12,5,0.2\n"));
   ASSERT_EQ(ok.size(), 1u);
   EXPECT_DOUBLE_EQ(ok[0].force_pN, 50);
   EXPECT_DOUBLE_EQ(ok[0].transverse_err_um, 0.1);
   const std::string h = "force_pN,axial_um,axial_err_um,transverse_um,transverse_err_um\n";
-  EXPECT_NE(error_of(write_temp("nocol.csv", "force_pN,axial_um\n1,2\n"))
+  EXPECT_NE(error_of(test_support::write_temp("nocol.csv", "force_pN,axial_um\n1,2\n"))
                 .find(":1: the header has no column 'axial_err_um'"),
             std::string::npos);
-  EXPECT_NE(error_of(write_temp("bad.csv", h + "1,2,3,4,5\n1,2x,3,4,5\n"))
+  EXPECT_NE(error_of(test_support::write_temp("bad.csv", h + "1,2,3,4,5\n1,2x,3,4,5\n"))
                 .find("bad.csv:3: '2x' is not a finite number (axial_um)"),
             std::string::npos);
-  EXPECT_NE(error_of(write_temp("short.csv", h + "1,2,3\n"))
+  EXPECT_NE(error_of(test_support::write_temp("short.csv", h + "1,2,3\n"))
                 .find(":2: the row has no value for 'transverse_um'"),
             std::string::npos);
-  EXPECT_NE(error_of(write_temp("nan.csv", h + "1,nan,3,4,5\n")).find("is not a finite number"),
+  EXPECT_NE(error_of(test_support::write_temp("nan.csv", h + "1,nan,3,4,5\n"))
+                .find("is not a finite number"),
             std::string::npos);
-  EXPECT_NE(error_of(write_temp("empty.csv", h)).find("no data rows"), std::string::npos);
+  EXPECT_NE(error_of(test_support::write_temp("empty.csv", h)).find("no data rows"),
+            std::string::npos);
   EXPECT_NE(error_of("/nonexistent/x.csv").find("cannot open"), std::string::npos);
 }
 
