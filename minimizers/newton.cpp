@@ -69,9 +69,9 @@ struct Newton::Run {
     return r;
   }
   Report finish_converged(StopReason why) {
-    return finish(why, converged_message(residual(g), why == StopReason::accuracy
-                                                          ? " on the error estimates"
-                                                          : ""));
+    return finish(why,
+                  converged_message(residual(g),
+                                    why == StopReason::accuracy ? " on the error estimates" : ""));
   }
   // The stopping checks that open every iteration of both globalizations: the residual at x,
   // whether it meets the tolerances, and the report to stop with, if any (converged on the
@@ -87,8 +87,7 @@ struct Newton::Run {
     c.residual_ok = tol.residual_met(c.res.rms, c.res.max);
     // With an accuracy or decrement goal the residual alone does not end the run: the Newton
     // correction's estimates decide (correction_ok).
-    if (c.residual_ok && !tol.needs_correction())
-      c.stop = finish_converged(StopReason::residual);
+    if (c.residual_ok && !tol.needs_correction()) c.stop = finish_converged(StopReason::residual);
     // An exactly stationary point (a symmetric start): nothing for Newton to follow; the
     // certified ending tells a minimum from a saddle.
     else if (g.squaredNorm() == 0)

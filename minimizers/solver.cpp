@@ -58,8 +58,8 @@ bool correction_met(const Tolerances& tol, const std::vector<Estimate>& estimate
 
 std::string converged_message(const Residual& res, const char* qualifier) {
   char buf[192];
-  std::snprintf(buf, sizeof buf, "converged%s: force residual %.3g pN RMS, %.3g pN max",
-                qualifier, res.rms, res.max);
+  std::snprintf(buf, sizeof buf, "converged%s: force residual %.3g pN RMS, %.3g pN max", qualifier,
+                res.rms, res.max);
   return buf;
 }
 

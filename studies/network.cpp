@@ -119,8 +119,7 @@ StartNetwork make_network(const NetworkSpec& spec, double L0_nm) {
   StartNetwork n;
   if (!spec.generate_scene.empty()) {
     // Stress-free where it was made (the liquefied network's premise): its own reference.
-    n.surface =
-        cached_network(GenerateStudy::from_scene(Scene::read(spec.generate_scene)), true);
+    n.surface = cached_network(GenerateStudy::from_scene(Scene::read(spec.generate_scene)), true);
     n.reference = n.surface.x;
     n.mean_link_nm = mean_link_length(n.surface);
     n.coarse_grain = spec.coarse_grain.value_or(needs_coarse_graining(n.mean_link_nm, L0_nm));
