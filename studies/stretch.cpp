@@ -177,9 +177,6 @@ StretchResult run_stretch(const StretchStudy& study, const std::string& out, boo
                           bool quiet, const GivenStart* given) {
   const StretchSettings& ss = study.settings;
   check_settings(stretch_settings(), ss, "stretch.");
-  core::Parameters params = study.parameters;
-  if (!given && study.network.generated() && !study.reference_chosen)
-    params.reference = core::Reference::per_link;
   RampSettings rs;
   rs.force_max_pN = ss.force_max_pN;
   rs.steps = ss.steps;
@@ -192,9 +189,9 @@ StretchResult run_stretch(const StretchStudy& study, const std::string& out, boo
       ss.experiment.empty() ? std::vector<TweezersPoint>{} : read_tweezers_csv(ss.experiment);
   const std::string name = given ? given->name : study.network.describe();
   if (!quiet) std::fprintf(stderr, "stretch: %s\n", name.c_str());
-  StartNetwork start = given ? given->network : make_network(study.network, params.L0_nm);
-  if (start.coarse_grain) params = params.coarse_grained(start.mean_link_nm);
-  check_input_scale(study.network, start, params, given);
+  StudyStart begun = study_start(study.network, study.parameters, study.reference_chosen, given);
+  StartNetwork& start = begun.network;
+  const core::Parameters& params = begun.parameters;
   const core::Energy e0(start.surface.topology, params, start.reference);
   if (!e0.evaluate(start.surface.x).feasible)
     throw Error(name + ": the start is outside the energy's domain: " +
