@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "base/error.hpp"
+#include "base/format.hpp"
 #include "core/link_laws.hpp"
 #include "core/link_table.hpp"
 #include "studies/settings.hpp"
@@ -24,16 +25,16 @@ const std::string& name(const ParameterValue& v) {
 }
 
 using detail::joined;
-using detail::shown;
-std::string shown(const std::optional<double>& v) {
-  return v ? shown(*v) : std::string();
+// A number, or an optional one (area, volume, FENE k), as the table shows it: empty when unset.
+std::string optional_number(const std::optional<double>& v) {
+  return v ? format_number(*v) : std::string();
 }
 
 // A member of Parameters as an entry's apply and show (captureless lambdas, so the table stays
 // a constant of function pointers).
 #define ERYTHRO_NUMBER(member)                                          \
   [](Parameters& p, const ParameterValue& v) { p.member = number(v); }, \
-      [](const Parameters& p) { return shown(p.member); }
+      [](const Parameters& p) { return optional_number(p.member); }
 
 const std::vector<ParameterKey> kKeys = {
     {"preset",
@@ -61,7 +62,7 @@ const std::vector<ParameterKey> kKeys = {
        p.L0_nm = number(v);
        p.p_nm = ratio * p.L0_nm;
      },
-     [](const Parameters& p) { return shown(p.L0_nm); }},
+     [](const Parameters& p) { return format_number(p.L0_nm); }},
     {"lmax_ratio",
      "Lmax/L0",
      "contour length of the link over L0",
@@ -153,7 +154,7 @@ const std::vector<ParameterKey> kKeys = {
      {},
      "",
      [](Parameters& p, const ParameterValue& v) { p.scale_wlc = p.scale_plaquette = number(v); },
-     [](const Parameters& p) { return shown(p.scale_wlc); }},
+     [](const Parameters& p) { return format_number(p.scale_wlc); }},
     {"scale_wlc",
      "",
      "factor on the WLC link term (0: off)",
@@ -250,7 +251,7 @@ const std::vector<ParameterKey> kKeys = {
      [](Parameters& p, const ParameterValue& v) {
        p.hardening_exponent = static_cast<int>(number(v));
      },
-     [](const Parameters& p) { return shown(p.hardening_exponent); }},
+     [](const Parameters& p) { return format_number(p.hardening_exponent); }},
     {"link_table",
      "",
      "tabulated: force-extension CSV (columns extension_nm, force_pN)",
@@ -315,7 +316,8 @@ void check_value(const ParameterKey& k, const ParameterValue& v, const std::stri
   if (text != std::holds_alternative<std::string>(v))
     throw Error(where + "parameter " + k.key + " must be " + (text ? "a name" : "a number"));
   if (k.kind == Kind::integer && number(v) != std::round(number(v)))
-    throw Error(where + "parameter " + k.key + " must be an integer, not " + shown(number(v)));
+    throw Error(where + "parameter " + k.key + " must be an integer, not " +
+                format_number(number(v)));
   if (k.kind == Kind::name &&
       std::find(k.choices.begin(), k.choices.end(), name(v)) == k.choices.end())
     throw Error(where + "parameters." + k.key + " must be " + joined(k.choices, " or ") +

@@ -100,10 +100,6 @@ std::string keyword(const Setting<S>& e) {
 }
 
 namespace detail {
-// A number as messages and docs show it: "200", "1e-07".
-inline std::string shown(double v) {
-  return format_number(v);
-}
 // "a, b or c" (`last` " or "), or "a, b, c" (`last` ", ").
 inline std::string joined(const std::vector<std::string>& names, const char* last) {
   std::string s;
@@ -115,12 +111,12 @@ template <class S>
 std::string range_text(const Setting<S>& s) {
   const bool lo = std::isfinite(s.lo), hi = std::isfinite(s.hi);
   if (lo && hi)
-    return std::string("in ") + (s.lo_open ? "(" : "[") + shown(s.lo) + ", " + shown(s.hi) +
-           (s.hi_open ? ")" : "]");
+    return std::string("in ") + (s.lo_open ? "(" : "[") + format_number(s.lo) + ", " +
+           format_number(s.hi) + (s.hi_open ? ")" : "]");
   if (lo)
     return (s.lo == 0 && s.lo_open ? std::string("positive")
-                                   : (s.lo_open ? "> " : ">= ") + shown(s.lo));
-  return hi ? "<= " + shown(s.hi) : "";
+                                   : (s.lo_open ? "> " : ">= ") + format_number(s.lo));
+  return hi ? "<= " + format_number(s.hi) : "";
 }
 template <class S>
 bool in_range(const Setting<S>& s, double v) {
@@ -131,7 +127,7 @@ bool in_range(const Setting<S>& s, double v) {
 template <class S>
 void check_number(const Setting<S>& s, double v, const std::string& where) {
   if (!in_range(s, v))
-    throw Error(where + s.key + " must be " + range_text(s) + ", not " + shown(v));
+    throw Error(where + s.key + " must be " + range_text(s) + ", not " + format_number(v));
 }
 template <class S>
 void check_name(const Setting<S>& s, const std::string& v, const std::string& where) {
@@ -232,7 +228,7 @@ std::string value_text(const Setting<S>& e, const S& s) {
   std::string text;
   for (const nlohmann::json& v : d.is_array() ? d : nlohmann::json::array({d}))
     text += (text.empty() ? "" : ", ") + (v.is_string()   ? v.get<std::string>()
-                                          : v.is_number() ? detail::shown(v.get<double>())
+                                          : v.is_number() ? format_number(v.get<double>())
                                                           : v.dump());
   return text.empty() ? "none" : text;
 }
