@@ -88,6 +88,11 @@ function(erythro_library name)
     FILES_MATCHING PATTERN "*.hpp" PATTERN "data" EXCLUDE PATTERN "scenes" EXCLUDE)
 endfunction()
 include(GNUInstallDirs)
+# Installed where Debian's python3 looks for packages (relative to the prefix: /usr/local gives
+# /usr/local/lib/python3/dist-packages, on sys.path of Debian's python3); `erythro sweep` finds
+# the package there from the program's folder.
+set(ERYTHRO_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages CACHE STRING
+    "where `cmake --install` puts the Python package erythro/ (relative to the prefix)")
 add_subdirectory(base)
 add_subdirectory(mesh)
 add_subdirectory(core)

@@ -21,17 +21,16 @@ std::string script_path() {
   return ERYTHRO_SOURCE_DIR "/scripts/plot.py";
 }
 
-// Debian's python3 (where python3-matplotlib installs) before whatever python3 is on the PATH.
-std::string python() {
-  return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-}
-
 std::string quoted(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
 }  // namespace
+
+std::string python_interpreter() {
+  return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
 
 bool plot_figures(const std::string& kind, const std::string& dir) {
   const std::string script = script_path();
@@ -40,13 +39,15 @@ bool plot_figures(const std::string& kind, const std::string& dir) {
                  script.c_str());
     return false;
   }
-  if (std::system((python() + " -c 'import matplotlib' >/dev/null 2>&1").c_str()) != 0) {
+  if (std::system((python_interpreter() + " -c 'import matplotlib' >/dev/null 2>&1").c_str()) !=
+      0) {
     std::fprintf(stderr,
                  "figures: skipped, python3 with matplotlib is missing (scripts/setup.sh installs "
                  "python3-matplotlib); the data files are complete\n");
     return false;
   }
-  const std::string cmd = python() + " " + quoted(script) + " " + kind + " " + quoted(dir);
+  const std::string cmd =
+      python_interpreter() + " " + quoted(script) + " " + kind + " " + quoted(dir);
   if (std::system(cmd.c_str()) != 0) {
     std::fprintf(stderr, "figures: '%s' failed; the data files are complete\n", cmd.c_str());
     return false;

@@ -8,6 +8,10 @@ namespace erythro::app {
 
 using namespace erythro::studies;
 
+// Debian's python3 (where python3-matplotlib, -numpy and -distributed install) before whatever
+// python3 is on the PATH.
+std::string python_interpreter();
+
 // Runs `python3 scripts/plot.py <kind> <dir>` (/usr/bin/python3 if there: Debian's, with its
 // python3-matplotlib). Figures are a convenience: if python3 or
 // matplotlib is missing, or the script fails, this prints why on stderr and returns false; the

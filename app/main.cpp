@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add(erythro::app::add_generate_command(app));
   add(erythro::app::add_md_command(app));
   add(erythro::app::add_md_check_command(app));
+  add(erythro::app::add_sweep_command(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

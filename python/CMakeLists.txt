@@ -27,26 +27,25 @@ set_target_properties(_erythro PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_erythro_pa
 
 # The pure-Python part and the data, copied at build time so that an edit shows up after the
 # next build.
-set(_erythro_package_files ${_erythro_package}/__init__.py
+set(_erythro_package_files ${_erythro_package}/__init__.py ${_erythro_package}/sweep.py
     ${_erythro_package}/data/mills2004_tweezers.csv)
 add_custom_command(
   OUTPUT ${_erythro_package_files}
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/erythro/__init__.py
           ${_erythro_package}/__init__.py
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/erythro/sweep.py
+          ${_erythro_package}/sweep.py
   COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/studies/data/mills2004_tweezers.csv
           ${_erythro_package}/data/mills2004_tweezers.csv
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/erythro/__init__.py
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/erythro/__init__.py ${CMAKE_CURRENT_SOURCE_DIR}/erythro/sweep.py
           ${PROJECT_SOURCE_DIR}/studies/data/mills2004_tweezers.csv
   COMMENT "Copying the Python package's pure-Python part and data")
 add_custom_target(erythro_python_package ALL DEPENDS ${_erythro_package_files})
 add_dependencies(_erythro erythro_python_package)
 
-# Installed where Debian's python3 looks for packages (relative to the prefix: /usr/local gives
-# /usr/local/lib/python3/dist-packages, on sys.path of Debian's python3).
-set(ERYTHRO_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages CACHE STRING
-    "where `cmake --install` puts the Python package erythro/ (relative to the prefix)")
+# Installed under ERYTHRO_PYTHON_INSTALL_DIR (the top-level CMakeLists.txt).
 install(TARGETS _erythro LIBRARY DESTINATION ${ERYTHRO_PYTHON_INSTALL_DIR}/erythro)
-install(FILES erythro/__init__.py DESTINATION ${ERYTHRO_PYTHON_INSTALL_DIR}/erythro)
+install(FILES erythro/__init__.py erythro/sweep.py DESTINATION ${ERYTHRO_PYTHON_INSTALL_DIR}/erythro)
 install(FILES ${PROJECT_SOURCE_DIR}/studies/data/mills2004_tweezers.csv
         DESTINATION ${ERYTHRO_PYTHON_INSTALL_DIR}/erythro/data)
 

@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib       # figures (scripts/plot.py)
   pybind11-dev python3-numpy python3-scipy python3-pytest  # the Python module and its tests
+  python3-distributed      # erythro sweep (dask.distributed; docs/sweeps.md)
 )
 
 missing=()

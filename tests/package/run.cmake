@@ -37,4 +37,25 @@ print("installed Python package:", erythro.__file__)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "the installed Python package failed (${rc})")
   endif()
+  # The installed program hands `sweep` over to the installed package's driver, with nothing on
+  # PYTHONPATH: one point in the driver's process.
+  file(WRITE ${WORK}/python/sweep.toml [=[
+study = "sweep"
+[sweep]
+study = "stretch"
+workers = 0
+[settings]
+level = 2
+vertices = 150
+steps = 1
+force_max_pN = 20.0
+accuracy = 1e-3
+]=])
+  step(${CMAKE_COMMAND} -E env --unset=PYTHONPATH ${WORK}/prefix/bin/erythro sweep --quiet
+       --scene ${WORK}/python/sweep.toml --out ${WORK}/python/sweep)
+  file(STRINGS ${WORK}/python/sweep/results.csv rows)
+  list(GET rows 1 row)
+  if(NOT row MATCHES "^p000,ok,")
+    message(FATAL_ERROR "the installed erythro sweep: ${row}")
+  endif()
 endif()

@@ -1109,7 +1109,8 @@ TEST_F(Cli, EveryShippedSceneResolves) {
     if (e.path().extension() != ".toml") continue;
     const std::string text = read_text(e.path());
     std::string study = "stretch";
-    for (const char* name : {"deflate", "generate", "md", "md-check"})
+    // A sweep scene names its study too ([sweep] study = ...): "sweep" is looked for last.
+    for (const char* name : {"deflate", "generate", "md", "md-check", "sweep"})
       if (text.find("study = \"" + std::string(name) + "\"") != std::string::npos) study = name;
     Args args = {study, "--scene", e.path().string(), "--out", file("x"), "--dry-run"};
     // A re-liquefaction scene takes its network from --mesh.
