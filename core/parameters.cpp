@@ -6,6 +6,7 @@
 #include "base/error.hpp"
 #include "core/link_laws.hpp"
 #include "core/link_table.hpp"
+#include "core/units.hpp"
 
 namespace erythro::core {
 
@@ -17,6 +18,26 @@ Parameters Parameters::deflation() {
   return p;
 }
 
+namespace {
+// The spontaneous angle of plaquettes of side L0_to on the sphere that plaquettes of side
+// L0_from at theta0 are inscribed in (Parameters::coarse_grained).
+double coarse_grained_theta0_deg(double theta0_deg, double L0_from, double L0_to) {
+  if (theta0_deg == 0) return 0;
+  const double half = std::abs(theta0_deg) * units::rad_per_deg / 2;
+  auto inradius = [](double L) { return L / (2 * std::sqrt(3.0)); };
+  // R^2 = rho^2 + (r / tan(theta0 / 2))^2 for the fine network's plaquettes.
+  const double R2 = L0_from * L0_from / 3 + std::pow(inradius(L0_from) / std::tan(half), 2);
+  const double h2 = R2 - L0_to * L0_to / 3;
+  if (!(h2 > 0))
+    throw Error("coarse-graining: plaquettes of side " + std::to_string(L0_to) +
+                " nm do not fit on the sphere of the spontaneous curvature (radius " +
+                std::to_string(std::sqrt(R2)) + " nm) of theta0 = " + std::to_string(theta0_deg) +
+                " degrees");
+  return std::copysign(2 * std::atan(inradius(L0_to) / std::sqrt(h2)) / units::rad_per_deg,
+                       theta0_deg);
+}
+}  // namespace
+
 Parameters Parameters::coarse_grained(double L0) const {
   Parameters c = *this;
   const double s = L0 / L0_nm;
@@ -25,8 +46,13 @@ Parameters Parameters::coarse_grained(double L0) const {
   // Eqs. 2-3 divide by L0^2 and L0^3: the same constraint stiffness per area and per volume.
   c.k_surface = k_surface * s * s;
   c.k_volume = k_volume * s * s * s;
-  // The same spontaneous curvature: the angle between neighbouring plaquettes grows with L0.
-  c.theta0_deg = theta0_deg * s;
+  // The same spontaneous curvature: theta0 is the angle between the normals of two equilateral
+  // plaquettes of side L0 inscribed in a sphere of radius R, tan(theta0 / 2) = r / sqrt(R^2 -
+  // rho^2) with inradius r = L0 / (2 sqrt 3) and circumradius rho = L0 / sqrt 3 (the normals
+  // point through the plaquettes' centres). The coarse network's theta0' is the angle of its
+  // plaquettes on the same sphere: about s theta0 (s theta0 itself overstates it by 0.4% at
+  // 6.6 degrees).
+  c.theta0_deg = coarse_grained_theta0_deg(theta0_deg, L0_nm, L0);
   // The tabulated link law's curve, f(L) -> s f(L/s) (both axes; the other laws follow from p,
   // L0 and lmax_ratio, and FENE's k is kept).
   c.link_table_scale = link_table_scale * s;

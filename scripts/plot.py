@@ -3,7 +3,8 @@
 
     python3 scripts/plot.py tweezers DIR   # DIR/tweezers.png (paper Fig. 8), DIR/sections.png
     python3 scripts/plot.py sections DIR   # DIR/sections.png: cross sections (paper Fig. 7)
-    python3 scripts/plot.py deflation DIR  # DIR/deflation.png (sections), deflation_renders.png
+    python3 scripts/plot.py deflation DIR  # DIR/deflation.png (sections), deflation_renders.png,
+                                           # deflation_branches.png (Eq. 17 continuation)
     python3 scripts/plot.py network DIR    # DIR/render.png: balls by degree (paper Figs. 2-3),
                                            # DIR/rdf.png if DIR/rdf.csv exists
     python3 scripts/plot.py md DIR         # DIR/md.png: temperature, energy (and diameters)
@@ -165,6 +166,76 @@ def deflation(d):
     fig.tight_layout()
     save(fig, os.path.join(d, "deflation.png"))
     renders(d, cases)
+    branches(d)
+
+
+def branches(d):
+    """DIR/deflation_branches.png: the Eq. 17 continuation. Top: E_disc - E_cup where both
+    branches exist (each branch's energy interpolated linearly in ln k at the other's points),
+    with the energy crossing. Bottom: lambda_1 along each branch, with the stability losses and
+    the discocyte branch's change of shape."""
+    with open(os.path.join(d, "deflation.json")) as f:
+        eq17 = json.load(f).get("critical_eq17", {})
+    found = eq17.get("branches", {})
+    if not found:
+        return
+    import numpy as np
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
+    colors = {"discocyte": "C0", "stomatocyte": "C3"}
+    pts = {name: sorted(b["points"], key=lambda p: p["k_bend_kBT"]) for name, b in found.items()}
+    if len(pts) == 2:
+        a, b = pts["discocyte"], pts["stomatocyte"]
+        ka, ea = np.array([p["k_bend_kBT"] for p in a]), np.array([p["energy_pN_nm"] for p in a])
+        kb, eb = np.array([p["k_bend_kBT"] for p in b]), np.array([p["energy_pN_nm"] for p in b])
+        lo, hi = max(ka.min(), kb.min()), min(ka.max(), kb.max())
+        k = np.array([x for x in ka if lo <= x <= hi])
+        if len(k) and len(kb) >= 2:
+            # At the disc branch's points, the cup branch's energy by a cubic spline in ln k
+            # (linear interpolation errs by ~50 pN nm between points here, the size of the
+            # differences).
+            from scipy.interpolate import CubicSpline, interp1d
+            cup = (CubicSpline(np.log(kb), eb) if len(kb) >= 4
+                   else interp1d(np.log(kb), eb))
+            top.plot(k, np.interp(np.log(k), np.log(ka), ea) - cup(np.log(k)), "o-", color="k",
+                     ms=3)
+            top.axhline(0, color="0.6", lw=0.8)
+        else:
+            top.text(0.5, 0.5, "the two branches do not coexist at any k_bend",
+                     transform=top.transAxes, ha="center", va="center", fontsize=9)
+            top.set_yticks([])
+    top.set_ylabel("E(disc branch) - E(cup branch)  (pN nm)")
+    for name, p in pts.items():
+        k = [q["k_bend_kBT"] for q in p]
+        lam = [q["lambda1_pN_per_nm"] for q in p]
+        err = [q["lambda1_err_pN_per_nm"] for q in p]
+        bottom.errorbar(k, lam, yerr=err, fmt="o-", ms=3, color=colors.get(name, "k"),
+                        label=f"branch from the {name}")
+        shapes = [q["shape"] for q in p]
+        cup = [kk for kk, sh in zip(k, shapes) if sh != name]
+        if cup:
+            bottom.plot(cup, [lam[k.index(kk)] for kk in cup], "s", mfc="none", ms=7,
+                        color=colors.get(name, "k"))
+    bottom.axhline(0, color="0.6", lw=0.8)
+    labels = {"stability_loss": "disc branch loses stability",
+              "stomatocyte_stability_loss": "cup branch loses stability",
+              "shape_transition": "disc branch becomes a cup", "energy_crossing": "energies cross"}
+    for key, color, ls in (("stability_loss", "C0", "--"),
+                           ("stomatocyte_stability_loss", "C3", "--"),
+                           ("shape_transition", "C0", ":"), ("energy_crossing", "k", ":")):
+        t = eq17.get(key, {})
+        if t.get("found"):
+            for ax in (top, bottom):
+                ax.axvline(t["k_bend_kBT"], color=color, ls=ls, lw=1,
+                           label=f"{labels[key]}: {t['k_bend_kBT']:.4g} kBT" if ax is bottom
+                           else None)
+    bottom.set_xscale("log")
+    bottom.set_xlabel("k_bend (kBT)")
+    bottom.set_ylabel("lowest non-rigid eigenvalue (pN/nm)")
+    bottom.legend(fontsize=7)
+    top.set_title("Eq. 17 by continuation (open squares: cup-shaped points of a branch)",
+                  fontsize=9)
+    fig.tight_layout()
+    save(fig, os.path.join(d, "deflation_branches.png"))
 
 
 def read_ply(path):

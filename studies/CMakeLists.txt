@@ -2,6 +2,7 @@
 add_library(erythro_studies
   checkpoint.cpp
   demo.cpp
+  continuation.cpp
   deflation.cpp
   experiment.cpp
   fig4.cpp

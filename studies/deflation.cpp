@@ -13,9 +13,11 @@
 #include "base/error.hpp"
 #include "core/energy.hpp"
 #include "core/moduli.hpp"
+#include "core/units.hpp"
 #include "mesh/generators.hpp"
 #include "mesh/io.hpp"
 #include "minimizers/stability.hpp"
+#include "studies/continuation.hpp"
 #include "studies/interrupt.hpp"
 #include "studies/parameter_settings.hpp"
 #include "studies/report.hpp"
@@ -54,10 +56,15 @@ struct State {
   double area = 0, volume = 0;
   bool stability_known = false;
   Eigen::VectorXd eigenvalues;
+  double lowest_err = 0;          // the lowest eigenvalue's error estimate (relax_and_measure)
   Eigen::VectorXd lowest_mode;    // eigenvector of the lowest eigenvalue, if known
   std::string self_intersection;  // "" unless the shape passes through itself
   bool converged() const { return minimizers::converged(report); }
-  bool unstable() const { return stability_known && eigenvalues.size() && eigenvalues[0] < 0; }
+  // Unstable only when the lowest eigenvalue is below zero by more than its error.
+  bool unstable() const {
+    return stability_known && eigenvalues.size() &&
+           eigenvalue_sign(eigenvalues[0], lowest_err) == "negative";
+  }
   // A state that can be an answer: converged, not unstable, and a cell. A shape that passes
   // through itself can be a minimum of Eq. 1, which has no self-contact term, but is no cell.
   bool usable() const { return converged() && !unstable() && self_intersection.empty(); }
@@ -78,6 +85,72 @@ void write_side_section(std::ostream& os, const std::string& prefix, const mesh:
                   g[0].y() * 1e-3, g[1].x() * 1e-3, g[1].y() * 1e-3);
     os << line;
   }
+}
+
+// The end state's relaxation and its lowest eigenpairs with an error estimate for the lowest
+// eigenvalue: x is relaxed to 10 times the final residual and measured, then to the final
+// residual and measured again. The eigenvalue moves by about |third derivative| dx between the
+// two, dx ~ residual / lambda, so the difference bounds the error of the first and (Newton
+// converging quadratically) overstates the second's; the Lanczos residual ||H v - lambda v||
+// bounds the eigensolver's own error and is added.
+struct Measured {
+  minimizers::Report report;
+  bool known = false;
+  minimizers::Eigenpairs pairs;
+  double lowest_err = 0;
+  int iterations = 0;  // Newton iterations of both relaxations
+  std::string failure;
+};
+Measured relax_and_measure(const core::Energy& energy, mesh::Points& x, RelaxSettings tight,
+                           double final_residual, int count, bool relax_first, bool stability,
+                           minimizers::Newton* newton) {
+  Measured m;
+  tight.tolerances.residual_rms_pN =
+      std::min(tight.tolerances.residual_rms_pN, 10 * final_residual);
+  if (relax_first) {
+    m.report = relax(energy, x, tight, newton);
+    m.iterations = m.report.iterations;
+  }
+  if (!stability) {
+    tight.tolerances.residual_rms_pN = final_residual;
+    m.report = relax(energy, x, tight, newton);
+    m.iterations += m.report.iterations;
+    return m;
+  }
+  const minimizers::EnergyProblem problem(energy);
+  try {
+    const minimizers::Eigenpairs loose =
+        minimizers::lowest_eigenpairs(problem, minimizers::flat(x), count);
+    tight.tolerances.residual_rms_pN = final_residual;
+    m.report = relax(energy, x, tight, newton);
+    m.iterations += m.report.iterations;
+    m.pairs = minimizers::lowest_eigenpairs(problem, minimizers::flat(x), count);
+    m.lowest_err = std::abs(m.pairs.values[0] - loose.values[0]) + m.pairs.residuals[0];
+    m.known = true;
+  } catch (const Error& err) {
+    m.failure = err.what();
+  }
+  return m;
+}
+
+// The network's own shear modulus with the per-link reference: each reference triangle's
+// plaquette and links are stress-free at their own size, and with p and Lmax/L0 fixed the
+// closed-form mu of a uniform network goes exactly as 1/L0 (the WLC's V'(L0)/L0 and V''(L0),
+// and the stress-free C_q / A0^(q+1), all scale so). Its area-weighted mean over the triangles
+// (the Voigt average; for a spread of link lengths of a few percent it and the true effective
+// modulus differ at second order) is mu_closed_form <L0 / L0_t>_A, L0_t the triangle's mean
+// reference link length.
+double network_mu_factor(const mesh::Topology& topo, const mesh::Points& reference, double L0) {
+  double area = 0, sum = 0;
+  for (int t = 0; t < topo.num_triangles(); ++t) {
+    const auto& f = topo.triangles()[t];
+    const Eigen::Vector3d a = reference.col(f[0]), b = reference.col(f[1]), c = reference.col(f[2]);
+    const double A = 0.5 * (b - a).cross(c - a).norm();
+    const double L = ((b - a).norm() + (c - b).norm() + (a - c).norm()) / 3;
+    area += A;
+    sum += A * L0 / L;
+  }
+  return sum / area;
 }
 
 }  // namespace
@@ -122,11 +195,10 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
     const core::Energy energy(topo, p, sphere.x);
     State s;
     s.branch = branch;
-    RelaxSettings tight = ds.relax;
-    tight.tolerances.residual_rms_pN =
-        std::min(ds.relax.tolerances.residual_rms_pN, ds.final_residual_pN);
-    if (relax_first || tight.tolerances.residual_rms_pN < ds.relax.tolerances.residual_rms_pN)
-      s.report = relax(energy, x, tight, &newton);
+    const bool tighter = ds.final_residual_pN < ds.relax.tolerances.residual_rms_pN;
+    Measured m = relax_and_measure(energy, x, ds.relax, ds.final_residual_pN, ds.eigenvalues,
+                                   relax_first || tighter, ds.stability, &newton);
+    s.report = m.report;
     s.x = std::move(x);
     s.terms = energy.evaluate(s.x);
     s.area = mesh::total_area(topo, s.x), s.volume = mesh::enclosed_volume(topo, s.x);
@@ -136,22 +208,19 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
     if (!s.self_intersection.empty())
       say(progress, "deflate: %s: the shape is not a cell: %s\n", branch.c_str(),
           s.self_intersection.c_str());
-    if (ds.stability && s.terms.feasible) {
-      const minimizers::EnergyProblem problem(energy);
-      try {
-        const minimizers::Eigenpairs e =
-            minimizers::lowest_eigenpairs(problem, minimizers::flat(s.x), ds.eigenvalues);
-        s.stability_known = true;
-        s.eigenvalues = e.values;
-        s.lowest_mode = e.vectors.col(0);
-      } catch (const Error& err) {
-        say(progress, "deflate: eigenvalues of %s failed: %s\n", branch.c_str(), err.what());
-      }
+    if (!m.failure.empty())
+      say(progress, "deflate: eigenvalues of %s failed: %s\n", branch.c_str(), m.failure.c_str());
+    if (m.known) {
+      s.stability_known = true;
+      s.eigenvalues = m.pairs.values;
+      s.lowest_err = m.lowest_err;
+      s.lowest_mode = m.pairs.vectors.col(0);
     }
-    char stability[96] = "";
+    char stability[128] = "";
     if (s.stability_known)
-      std::snprintf(stability, sizeof stability, "  %s (lowest eigenvalue %.3e pN/nm)",
-                    s.unstable() ? "UNSTABLE" : "stable", s.eigenvalues[0]);
+      std::snprintf(stability, sizeof stability, "  lowest eigenvalue %.3e +- %.1e pN/nm (%s)",
+                    s.eigenvalues[0], s.lowest_err,
+                    eigenvalue_sign(s.eigenvalues[0], s.lowest_err).c_str());
     say(progress,
         "deflate:   %-22s %-11s E %.8e pN nm  v %.4f  centre %.3f / %.3f um  asymmetry %.2f%s\n",
         branch.c_str(), s.shape.c_str(), s.terms.total(), reduced_volume(s.area, s.volume),
@@ -185,23 +254,19 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
     if (s.stability_known) {
       j["lowest_eigenvalues_pN_per_nm"] =
           std::vector<double>(s.eigenvalues.data(), s.eigenvalues.data() + s.eigenvalues.size());
+      j["lowest_eigenvalue_err_pN_per_nm"] = s.lowest_err;
+      j["lowest_eigenvalue_sign"] = eigenvalue_sign(s.eigenvalues[0], s.lowest_err);
       j["stable"] = !s.unstable();
     }
     return j;
   };
 
-  // Biconcave-branch stability per case, for Eq. 17's critical ratio.
-  struct Stability {
-    double k_bend;
-    bool stable_discocyte;  // relaxed from the biconcave start to a discocyte that is a minimum
-    double lowest;          // its lowest non-rigid eigenvalue (pN/nm)
-    std::string shape;
-    mesh::Points x;
-  };
-  std::vector<Stability> biconcave_stability;
-  auto lambda_eq17 = [&](const core::Parameters& p, double inplane) {
+  // Eq. 17's ratio lambda = kappa / (mu A) with the closed-form mu of the parameters (the
+  // paper's way) or with the network's own (network_mu_factor).
+  const double mu_network_factor = network_mu_factor(topo, sphere.x, p0.L0_nm);
+  auto lambda_eq17 = [&](const core::Parameters& p, double inplane, double mu_factor = 1.0) {
     const core::Moduli m = core::homogenized_moduli(p);
-    const double mu = m.mu_uN_per_m.closed_form * 1e-6 * inplane;  // N/m
+    const double mu = m.mu_uN_per_m.closed_form * 1e-6 * inplane * mu_factor;  // N/m
     return m.kappa_J.closed_form / (mu * A0 * 1e-18);
   };
 
@@ -226,10 +291,13 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
       const State* ground = nullptr;
       for (const State& s : states)
         if (s.usable() && (!ground || s.terms.total() < ground->terms.total())) ground = &s;
-      nlohmann::json cj = {{"name", name},
-                           {"k_bend_kBT", c.k_bend_kBT},
-                           {"inplane_scale", c.inplane_scale},
-                           {"lambda_eq17", lambda_eq17(params_for(c, V_final), c.inplane_scale)}};
+      nlohmann::json cj = {
+          {"name", name},
+          {"k_bend_kBT", c.k_bend_kBT},
+          {"inplane_scale", c.inplane_scale},
+          {"lambda_eq17", lambda_eq17(params_for(c, V_final), c.inplane_scale)},
+          {"lambda_eq17_network",
+           lambda_eq17(params_for(c, V_final), c.inplane_scale, mu_network_factor)}};
       if (ground) {
         const nlohmann::json g = state_json(*ground);
         for (const char* k : {"shape", "energy_pN_nm", "reduced_volume", "max_diameter_um",
@@ -293,12 +361,6 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
       keep(i, std::move(s));
     }
     keep(i, finish(c, "biconcave_start", biconcave, true));
-    {
-      const State& b = found[i].back();
-      if (c.inplane_scale == 1 && b.stability_known)
-        biconcave_stability.push_back(
-            {c.k_bend_kBT, b.shape == "discocyte" && b.usable(), b.eigenvalues[0], b.shape, b.x});
-    }
     for (size_t k = 0, n = found[i].size(); k < n; ++k)
       if (found[i][k].unstable()) keep(i, perturbed(c, found[i][k]));
     emit();
@@ -334,58 +396,127 @@ nlohmann::json run_deflation(const mesh::Surface& sphere, const core::Parameters
     say(progress, "deflate: %s: ground state %s\n", case_name(cases[i]).c_str(),
         out["cases"][i]["shape"].get<std::string>().c_str());
 
-  // Eq. 17: the critical ratio where the biconcave branch stops being a local minimum, from the
-  // sign change of its lowest eigenvalue between two bending constants (in-plane unscaled),
-  // narrowed by bisection in log k_bend (each point relaxed from the stable neighbour's shape).
-  nlohmann::json critical = {{"method",
-                              "sign change of the lowest non-rigid Hessian eigenvalue of the "
-                              "biconcave branch, bisected in log k_bend"}};
-  std::sort(biconcave_stability.begin(), biconcave_stability.end(),
-            [](const Stability& a, const Stability& b) { return a.k_bend < b.k_bend; });
-  nlohmann::json samples = nlohmann::json::array();
-  for (const Stability& s : biconcave_stability)
-    samples.push_back({{"k_bend_kBT", s.k_bend},
-                       {"shape", s.shape},
-                       {"stable_discocyte", s.stable_discocyte},
-                       {"lowest_eigenvalue_pN_per_nm", s.lowest}});
-  critical["samples"] = samples;
-  const Stability* lo = nullptr;
-  const Stability* hi = nullptr;
-  for (size_t i = 0; i + 1 < biconcave_stability.size(); ++i)
-    if (!biconcave_stability[i].stable_discocyte && biconcave_stability[i + 1].stable_discocyte)
-      lo = &biconcave_stability[i], hi = &biconcave_stability[i + 1];
-  if (lo && hi && ds.stability) {
-    double k_lo = lo->k_bend, k_hi = hi->k_bend;
-    mesh::Points x_hi = hi->x;
-    for (int b = 0; b < ds.critical_bisections; ++b) {
-      const double k = std::sqrt(k_lo * k_hi);
-      const DeflationCase c{k, 1.0};
-      const State s = finish(c, "bisection", x_hi, true);
-      const bool stable_disc = s.stability_known && s.usable() && s.shape == "discocyte";
-      say(progress, "deflate: Eq. 17 bisection: k_bend %.1f kBT: %s\n", k,
-          stable_disc ? "stable discocyte" : "not a stable discocyte");
-      if (stable_disc)
-        k_hi = k, x_hi = s.x;
-      else
-        k_lo = k;
+  // One continuation point: the state at k_bend k (full in-plane energy, the final volume)
+  // relaxed from `start`, with its lowest eigenvalue and that eigenvalue's error.
+  const BranchSolver solve_point = [&](double k, const mesh::Points& start) {
+    const core::Energy energy(topo, params_for({k, 1.0}, V_final), sphere.x);
+    mesh::Points x = start;
+    const Measured m =
+        relax_and_measure(energy, x, ds.relax, ds.final_residual_pN, 2, true, true, &newton);
+    BranchPoint b;
+    b.k = k;
+    b.minimum =
+        minimizers::converged(m.report) && m.known && studies::self_intersection(topo, x).empty();
+    const ShapeMetrics sm = shape_metrics(topo, x);
+    b.shape = classify_shape(sm);
+    b.energy = energy.evaluate(x).total();
+    // The energy's error estimate: the Newton decrement g^T H^-1 g / 2 (studies/observables.hpp).
+    b.energy_err =
+        std::isfinite(m.report.decrement_kBT) ? m.report.decrement_kBT * core::units::kBT : 0;
+    b.iterations = m.iterations;
+    if (m.known) {
+      b.lambda1 = m.pairs.values[0], b.lambda1_err = m.lowest_err;
+      b.mode = m.pairs.vectors.col(0);
     }
-    const double k = std::sqrt(k_lo * k_hi);
-    core::Parameters pc = params_for({k, 1.0}, V_final);
-    critical["k_bend_kBT"] = k;
-    critical["k_bend_bracket_kBT"] = {k_lo, k_hi};
-    critical["kappa_J"] = core::homogenized_moduli(pc).kappa_J.closed_form;
-    critical["lambda_eq17"] = lambda_eq17(pc, 1.0);
-    critical["lambda_eq17_bracket"] = {lambda_eq17(params_for({k_lo, 1.0}, V_final), 1.0),
-                                       lambda_eq17(params_for({k_hi, 1.0}, V_final), 1.0)};
-    say(progress,
-        "deflate: Eq. 17: the biconcave shape is a local minimum above k_bend ~ %.4g kBT "
-        "(lambda = %.3g)\n",
-        k, critical["lambda_eq17"].get<double>());
-  } else {
-    critical["note"] =
-        "no sign change between the cases: the biconcave branch is stable at every k_bend "
-        "sampled, or at none, or was not reached";
-  }
+    b.detail = {{"reduced_volume",
+                 reduced_volume(mesh::total_area(topo, x), mesh::enclosed_volume(topo, x))},
+                {"max_diameter_um", sm.diameter_um},
+                {"center_thickness_um", sm.center_thickness_um},
+                {"dimple_asymmetry", sm.dimple_asymmetry}};
+    b.x = std::move(x);
+    return b;
+  };
+  // kappa and lambda (both mu's) at a threshold, with lambda's error (kappa goes as k_bend).
+  auto with_ratio = [&](const Threshold& t) {
+    nlohmann::json j = to_json(t);
+    if (!std::isfinite(t.k)) return j;
+    const core::Parameters p = params_for({t.k, 1.0}, V_final);
+    j["kappa_J"] = core::homogenized_moduli(p).kappa_J.closed_form;
+    j["lambda"] = lambda_eq17(p, 1.0, mu_network_factor);
+    j["lambda_error"] = j["lambda"].get<double>() * t.error / t.k;
+    j["lambda_closed_form_mu"] = lambda_eq17(p, 1.0);
+    return j;
+  };
+  auto continue_branches = [&]() {
+    nlohmann::json j;
+    std::vector<size_t> full;  // the full in-plane cases, by k_bend
+    for (size_t i = 0; i < cases.size(); ++i)
+      if (cases[i].inplane_scale == 1) full.push_back(i);
+    std::sort(full.begin(), full.end(),
+              [&](size_t a, size_t b) { return cases[a].k_bend_kBT < cases[b].k_bend_kBT; });
+    if (full.size() < 2) {
+      j["note"] = "the continuation needs two cases at full in-plane energy (its range)";
+      return j;
+    }
+    const double k_soft = cases[full.front()].k_bend_kBT, k_stiff = cases[full.back()].k_bend_kBT;
+    // A branch starts at the usable state of its class nearest the end it starts from.
+    auto start_of = [&](const std::string& shape, bool from_stiff) -> std::optional<BranchPoint> {
+      for (size_t n = 0; n < full.size(); ++n) {
+        const size_t i = from_stiff ? full[full.size() - 1 - n] : full[n];
+        for (const State& st : found[i])
+          if (st.shape == shape && st.usable()) {
+            BranchPoint b = solve_point(cases[i].k_bend_kBT, st.x);
+            if (b.minimum && b.shape == shape) return b;
+          }
+      }
+      return std::nullopt;
+    };
+    ContinuationSettings cs;
+    cs.step = ds.continuation_step;
+    cs.max_points = ds.continuation_points;
+    cs.progress = progress;
+    std::optional<Branch> disc, cup;
+    if (auto b = start_of("discocyte", true)) {
+      cs.k_end = k_soft;
+      disc = continue_branch(solve_point, std::move(*b), cs);
+    }
+    if (auto b = start_of("stomatocyte", false)) {
+      cs.k_end = k_stiff;
+      cup = continue_branch(solve_point, std::move(*b), cs);
+    }
+    j["branches"] = nlohmann::json::object();
+    if (disc) {
+      j["branches"]["discocyte"] = to_json(*disc);
+      j["stability_loss"] = with_ratio(stability_loss(*disc));
+      j["shape_transition"] =
+          with_ratio(shape_transition(*disc, solve_point, "discocyte", "stomatocyte"));
+    } else {
+      j["stability_loss"] = {{"found", false}, {"note", "no stable discocyte to start from"}};
+    }
+    if (cup) {
+      j["branches"]["stomatocyte"] = to_json(*cup);
+      j["stomatocyte_stability_loss"] = with_ratio(stability_loss(*cup));
+    }
+    if (disc && cup)
+      j["energy_crossing"] =
+          with_ratio(energy_crossing(*disc, *cup, solve_point, solve_point, progress));
+    else
+      j["energy_crossing"] = {{"found", false}, {"note", "one of the branches was not found"}};
+    return j;
+  };
+
+  // Eq. 17 by continuation (studies/continuation.hpp): the discocyte branch followed down in
+  // k_bend from the stiffest case's disc, the stomatocyte branch up from the softest case's cup
+  // (full in-plane energy, the final volume), each point a verified minimum with its lowest
+  // eigenvalue; where each loses stability, and where their energies cross.
+  nlohmann::json critical = {
+      {"method",
+       "continuation of the discocyte and stomatocyte branches in k_bend (secant predictor in "
+       "ln k_bend, each point a verified minimum at the final volume); the stability loss from "
+       "the lowest non-rigid eigenvalue along each branch, the energy crossing from both"},
+      {"mu_closed_form_uN_per_m", core::homogenized_moduli(p0).mu_uN_per_m.closed_form},
+      {"mu_network_uN_per_m",
+       core::homogenized_moduli(p0).mu_uN_per_m.closed_form * mu_network_factor}};
+  if (ds.stability && ds.continuation_points > 1)
+    critical.update(continue_branches());
+  else
+    critical["note"] = "no continuation (stability or continuation_points off)";
+  for (const char* key :
+       {"stability_loss", "shape_transition", "stomatocyte_stability_loss", "energy_crossing"})
+    if (critical.contains(key) && critical[key].value("found", false))
+      say(progress, "deflate: Eq. 17 %s: k_bend %.5g +- %.2g kBT (lambda = %.3g)\n", key,
+          critical[key]["k_bend_kBT"].get<double>(), critical[key]["error_kBT"].get<double>(),
+          critical[key]["lambda"].get<double>());
   out["critical_eq17"] = critical;
   const std::string text = out.dump(2);
   write_atomically(dir + "/deflation.json", [&](std::ostream& os) { os << text << '\n'; });
@@ -462,13 +593,21 @@ const std::vector<Setting<DeflateSettings>>& deflate_settings() {
            .member = &S::stability,
            .unit = "",
            .help = "compute the eigenvalues and Eq. 17 (the flag: skip them)"},
-          {.key = "critical_bisections",
-           .flag = "--critical-bisections",
-           .member = &S::critical_bisections,
+          {.key = "continuation_points",
+           .flag = "--continuation-points",
+           .member = &S::continuation_points,
            .unit = "",
-           .help = "Eq. 17: bisections in log k_bend for the sign change",
+           .help = "Eq. 17: most points of each branch's continuation in k_bend (0: none)",
            .lo = 0,
-           .hi = 100},
+           .hi = 1000},
+          {.key = "continuation_step",
+           .flag = "--continuation-step",
+           .member = &S::continuation_step,
+           .unit = "",
+           .help = "Eq. 17: the continuation's first step, in ln k_bend",
+           .lo = 0,
+           .lo_open = true,
+           .hi = 1},
           {.key = "solver",
            .flag = "--solver",
            .member = &S::solver,
@@ -525,7 +664,8 @@ nlohmann::json run_deflate(const DeflateStudy& study, const std::string& dir, bo
   ds.mode_perturbation_nm = s.mode_perturbation_nm;
   ds.eigenvalues = s.eigenvalues;
   ds.stability = s.stability;
-  ds.critical_bisections = s.critical_bisections;
+  ds.continuation_points = s.continuation_points;
+  ds.continuation_step = s.continuation_step;
   ds.final_residual_pN = s.final_residual_pN;
   ds.seed = study.network.seed;
   ds.relax.solver = solver_from_string(s.solver);

@@ -37,7 +37,10 @@ struct DeflationSettings {
   double mode_perturbation_nm = 50.0;   // largest displacement along an unstable mode
   int eigenvalues = 4;                  // lowest non-rigid eigenvalues of each end state
   bool stability = true;                // compute them
-  int critical_bisections = 4;          // Eq. 17: bisections in log k_bend for the sign change
+  // Eq. 17: the continuation of the discocyte and stomatocyte branches in k_bend
+  // (studies/continuation.hpp): most points per branch (0: none), first step in ln k_bend.
+  int continuation_points = 40;
+  double continuation_step = 0.15;
   uint64_t seed = 1;
   RelaxSettings relax;  // each deflation step
   // End states are relaxed further, to this RMS residual, before they are measured: near-zero
@@ -69,7 +72,8 @@ struct DeflateSettings {
   double mode_perturbation_nm = 50.0;
   int eigenvalues = 4;
   bool stability = true;
-  int critical_bisections = 4;
+  int continuation_points = 40;
+  double continuation_step = 0.15;
   std::string solver = "newton";
   double final_residual_pN = 1e-7;
   bool plot = true;  // the figure (drawn by the program)

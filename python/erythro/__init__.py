@@ -192,7 +192,8 @@ def deflation(mesh=None, parameters=None, *, scene=None, level=None, vertices=No
               coarse_grain=None, k_bend_kBT=None, inplane_scaled_k_bend_kBT=None,
               inplane_scale=None, area_um2=None, final_volume_fraction=None, steps=None,
               start_perturbation_nm=None, mode_perturbation_nm=None, eigenvalues=None,
-              stability=None, critical_bisections=None, solver=None, accuracy=None,
+              stability=None, continuation_points=None, continuation_step=None, solver=None,
+              accuracy=None,
               residual_pN=None, decrement_kBT=None, verify=None, final_residual_pN=None,
               out=None, progress=False, mesh_units=None, scale_to_area_um2=None,
               skip_scale_check=None, **keywords):
@@ -202,7 +203,9 @@ def deflation(mesh=None, parameters=None, *, scene=None, level=None, vertices=No
     bending constant in k_bend_kBT [69, 200, 1000, 4000] and, with the in-plane energy scaled
     by inplane_scale [0.01], each in inplane_scaled_k_bend_kBT [69]. The biconcave branch is
     started from the Eq. 14 shape; end states are classified and their lowest `eigenvalues`
-    [4] Hessian eigenvalues found (stability [True]); critical_bisections [4] for Eq. 17.
+    [4] Hessian eigenvalues found (stability [True]); for Eq. 17 the discocyte and stomatocyte
+    branches continued in k_bend, continuation_points [40] at most each, first step
+    continuation_step [0.15] in ln k_bend.
 
     The network: `mesh` (a Mesh or a path), else the scene's [network], else generated on
     the sphere: level [6], vertices [28673], seed [1]; the preset defaults to "deflation".
@@ -220,7 +223,8 @@ def deflation(mesh=None, parameters=None, *, scene=None, level=None, vertices=No
                    final_volume_fraction=final_volume_fraction, steps=steps,
                    start_perturbation_nm=start_perturbation_nm,
                    mode_perturbation_nm=mode_perturbation_nm, eigenvalues=eigenvalues,
-                   stability=stability, critical_bisections=critical_bisections, solver=solver,
+                   stability=stability, continuation_points=continuation_points,
+                   continuation_step=continuation_step, solver=solver,
                    accuracy=accuracy, residual_pN=residual_pN, decrement_kBT=decrement_kBT,
                    verify=verify, final_residual_pN=final_residual_pN, out=_path_or_none(out),
                    progress=bool(progress), parameters=parameters)

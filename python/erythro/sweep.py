@@ -396,8 +396,12 @@ def _deflate(erythro, task, directory):
             if not b.get("converged", False) and b["branch"] == case.get("branch"):
                 converged, bad = False, f"{name}: {solver.get('message', 'not converged')}"
     eq17 = r.get("critical_eq17", {})
-    if "k_bend_kBT" in eq17:
-        headline["critical_k_bend_kBT"] = eq17["k_bend_kBT"]
+    for key in ("stability_loss", "shape_transition", "stomatocyte_stability_loss",
+                "energy_crossing"):
+        t = eq17.get(key, {})
+        if t.get("found"):
+            headline[f"{key}_k_bend_kBT"] = t["k_bend_kBT"]
+            headline[f"{key}_err_kBT"] = t["error_kBT"]
     # Branches that are not the ground state may end anywhere: only the ground states count.
     ground = [b.get("solver", {}).get("minimum") for c in r["cases"] for b in c.get("branches", [])
               if b["branch"] == c.get("branch")]

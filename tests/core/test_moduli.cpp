@@ -141,8 +141,18 @@ TEST(Moduli, CoarseGrainingKeepsTheConstraintsAndTheSpontaneousCurvature) {
                 1e-12 * fine.k_volume / std::pow(fine.L0_nm, 3));
     EXPECT_NEAR(c.k_surface / (c.L0_nm * c.L0_nm), fine.k_surface / (fine.L0_nm * fine.L0_nm),
                 1e-12 * fine.k_surface / (fine.L0_nm * fine.L0_nm));
-    // The spontaneous curvature theta0 / L0.
-    EXPECT_NEAR(c.theta0_deg / c.L0_nm, fine.theta0_deg / fine.L0_nm, 1e-15);
-    EXPECT_NEAR(c.theta0_deg, s * fine.theta0_deg, 1e-12);
+    // The spontaneous curvature: both networks' plaquettes at rest on one sphere. Equilateral
+    // plaquettes of side L inscribed in a sphere of radius R meet at the angle
+    // 2 atan(r / sqrt(R^2 - L^2 / 3)), r = L / (2 sqrt 3) their inradius (the normals point
+    // through their centres).
+    auto radius = [](double L, double theta_deg) {
+      const double r = L / (2 * std::sqrt(3.0)), t = std::tan(theta_deg * M_PI / 360);
+      return std::sqrt(L * L / 3 + r * r / (t * t));
+    };
+    EXPECT_NEAR(radius(c.L0_nm, c.theta0_deg) / radius(fine.L0_nm, fine.theta0_deg), 1.0, 1e-12);
+    // About s theta0 (small angles), a little more (the chords' centres sink into the sphere):
+    // 0.04% at 2 degrees, 0.19% at 4.
+    EXPECT_NEAR(c.theta0_deg / (s * fine.theta0_deg), 1.0, 3e-3);
+    EXPECT_GT(c.theta0_deg, s * fine.theta0_deg);
   }
 }

@@ -1154,7 +1154,7 @@ TEST_F(Cli, DeflateReachesTheTargetVolumeAndClassifiesEveryState) {
       << "study = \"deflate\"\n"
       << kSmallNetwork
       << "[deflate]\nk_bend_kBT = [69]\ninplane_scaled_k_bend_kBT = []\nsteps = 3\n"
-         "eigenvalues = 2\ncritical_bisections = 0\nplot = false\n";
+         "eigenvalues = 2\ncontinuation_points = 0\nplot = false\n";
   const Result r = run({"deflate", "--scene", file("d.toml"), "--out", file("d"), "--quiet"});
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = json::parse(read_text(file("d/deflation.json")));
