@@ -4,6 +4,7 @@
 // to it, so that `erythro sweep` is one documented command beside the others.
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -73,6 +74,12 @@ Action add_sweep_command(CLI::App& app) {
       const char* old = std::getenv("PYTHONPATH");
       const std::string path = old && *old ? dir + ":" + old : dir;
       setenv("PYTHONPATH", path.c_str(), 1);
+    } else {
+      std::fprintf(stderr,
+                   "erythro sweep: no erythro Python package beside this program (build/python, "
+                   "or <prefix>/lib/python3/dist-packages; a build without the Python module, "
+                   "such as the sanitizer build, has none): trying %s's own path\n",
+                   python.c_str());
     }
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());

@@ -1112,6 +1112,10 @@ TEST_F(Cli, EveryShippedSceneResolves) {
     // A sweep scene names its study too ([sweep] study = ...): "sweep" is looked for last.
     for (const char* name : {"deflate", "generate", "md", "md-check", "sweep"})
       if (text.find("study = \"" + std::string(name) + "\"") != std::string::npos) study = name;
+    // A sweep runs in the Python module's driver, which sanitizer builds do not have.
+    if (study == "sweep" &&
+        !fs::exists(fs::path(ERYTHRO_BINARY).parent_path() / "python" / "erythro" / "sweep.py"))
+      continue;
     Args args = {study, "--scene", e.path().string(), "--out", file("x"), "--dry-run"};
     // A re-liquefaction scene takes its network from --mesh.
     if (text.find("from = \"mesh\"") != std::string::npos) {
