@@ -195,8 +195,8 @@ class Sweep:
         for k, v in d["distributions"].items():
             name = f"population.distributions.{k}"
             if not (isinstance(v, dict) and len(v) == 1 and next(iter(v)) in DISTRIBUTIONS):
-                raise self.error(name, "must be one of {normal = [mean, sd]}, "
-                                 "{lognormal = [median, sigma of the log]}, {uniform = [low, high]}")
+                raise self.error(name, "must be one of {normal = [mean, sd]}, {lognormal = "
+                                 "[median, sigma of the log]}, {uniform = [low, high]}")
             (kind, args), = v.items()
             if not (isinstance(args, list) and len(args) == 2 and all(_number(x) for x in args)):
                 raise self.error(name, f"{kind} takes two numbers")
@@ -304,8 +304,8 @@ def run_point(task):
     os.makedirs(directory, exist_ok=True)
     worker = _worker_name()
     _write_json(marker, {"point_id": task["id"], "settings_hash": task["hash"],
-                         "run": task["run"], "status": "running", "pid": os.getpid(), "worker": worker,
-                         "settings": task["settings"]})
+                         "run": task["run"], "status": "running", "pid": os.getpid(),
+                         "worker": worker, "settings": task["settings"]})
     start = time.monotonic()
     try:
         status, headline, error = STUDY_RUNNERS[task["study"]](erythro, task, directory)
@@ -746,9 +746,11 @@ def _summarize(table, points, wall_s, interrupted):
             walls.append(float(row.get("wall_s", "")))
         except ValueError:
             pass
-    return {"finished": len(table.rows), "status": counts, "complete": len(table.rows) == len(points),
+    return {"finished": len(table.rows), "status": counts,
+            "complete": len(table.rows) == len(points),
             "interrupted": interrupted, "wall_s": round(wall_s, 3),
-            "point_wall_s": ({"sum": round(sum(walls), 3), "mean": round(sum(walls) / len(walls), 3),
+            "point_wall_s": ({"sum": round(sum(walls), 3),
+                              "mean": round(sum(walls) / len(walls), 3),
                               "min": min(walls), "max": max(walls)} if walls else None)}
 
 

@@ -248,9 +248,9 @@ def test_interrupted_and_resumed_sweep_equals_an_uninterrupted_one(serial, tmp_p
 
 
 def test_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path):
-    path = write_scene(tmp_path, f'[sweep]\nstudy = "stretch"\nworkers = 0\n'
-                       f'[settings]\nlevel = 3\nvertices = 500\nsteps = 1\n'
-                       f'force_max_pN = 20.0\naccuracy = 1e-3\n[grid]\np = [-1.0, 7.5]\n')
+    path = write_scene(tmp_path, '[sweep]\nstudy = "stretch"\nworkers = 0\n'
+                       '[settings]\nlevel = 3\nvertices = 500\nsteps = 1\n'
+                       'force_max_pN = 20.0\naccuracy = 1e-3\n[grid]\np = [-1.0, 7.5]\n')
     summary = sweep.run_sweep(path, tmp_path / "out", progress=False)
     table = rows(tmp_path / "out")
     assert table["p000"]["status"] == "failed"
