@@ -59,6 +59,11 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(NLopt REQUIRED)
+find_package(Ceres 2 REQUIRED)  # calibration's Levenberg-Marquardt (studies/calibration.cpp)
+# Debian's Ceres links ATLAS's Fortran BLAS (libf77blas): whichever BLAS comes first in the
+# program's library list serves every dgemm, CHOLMOD's included, and ATLAS's made Newton 2x
+# slower. studies/CMakeLists.txt puts the system BLAS (libblas.so.3, OpenBLAS by
+# scripts/setup.sh) first.
 find_package(CGAL REQUIRED)
 find_package(CLI11 REQUIRED)  # the program's flags (app/ only)
 find_package(nlohmann_json 3.10 REQUIRED)

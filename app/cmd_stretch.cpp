@@ -78,7 +78,10 @@ Action add_stretch_command(CLI::App& app) {
       return 130;
     }
     if (study.settings.plot) {
-      for (const auto& [model, dir] : r.dirs) plot_figures("tweezers", dir);
+      for (const auto& [model, dir] : r.dirs) {
+        plot_figures("tweezers", dir);
+        if (!study.settings.sensitivities.empty()) plot_figures("sensitivities", dir);
+      }
       if (r.models.size() > 1) plot_figures("sections", o->study.out);
     }
     return r.converged ? 0 : 4;

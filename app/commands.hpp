@@ -25,5 +25,6 @@ Action add_generate_command(CLI::App& app);
 Action add_md_command(CLI::App& app);
 Action add_md_check_command(CLI::App& app);
 Action add_sweep_command(CLI::App& app);
+Action add_calibrate_command(CLI::App& app);
 
 }  // namespace erythro::app

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   add(erythro::app::add_relax_command(app));
   add(erythro::app::add_fig4_command(app));
   add(erythro::app::add_stretch_command(app));
+  add(erythro::app::add_calibrate_command(app));
   add(erythro::app::add_deflate_command(app));
   add(erythro::app::add_generate_command(app));
   add(erythro::app::add_md_command(app));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "base/error.hpp"
@@ -54,7 +55,8 @@ double finite_cell(const std::string& cell, const std::string& where, const std:
 
 std::vector<CsvRow> read_numeric_csv(const std::string& path,
                                      const std::vector<std::string>& columns,
-                                     const std::string& what) {
+                                     const std::string& what,
+                                     const std::vector<std::string>& may_be_empty) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open " + what);
   std::string line;
@@ -71,9 +73,13 @@ std::vector<CsvRow> read_numeric_csv(const std::string& path,
     const std::string where = path + ":" + std::to_string(line_no) + ": ";
     CsvRow row{line_no, {}};
     for (size_t k = 0; k < columns.size(); ++k) {
-      if (col[k] >= cells.size())
+      const bool optional =
+          std::find(may_be_empty.begin(), may_be_empty.end(), columns[k]) != may_be_empty.end();
+      if (col[k] >= cells.size() && !optional)
         throw Error(where + "the row has no value for '" + columns[k] + "'");
-      row.values.push_back(finite_cell(cells[col[k]], where, columns[k]));
+      row.values.push_back(optional && (col[k] >= cells.size() || cells[col[k]].empty())
+                               ? std::numeric_limits<double>::quiet_NaN()
+                               : finite_cell(cells[col[k]], where, columns[k]));
     }
     rows.push_back(std::move(row));
   }

@@ -22,8 +22,11 @@ struct CsvRow {
 // Throws erythro::Error naming the file (`what` says what it should be: "the experiment file")
 // and the line and column at fault. Zero data rows are returned as such: the caller says how
 // many it needs.
+// Cells of the columns in `may_be_empty` may be empty: they read as NaN (e.g. an error bar a
+// data set does not give).
 std::vector<CsvRow> read_numeric_csv(const std::string& path,
                                      const std::vector<std::string>& columns,
-                                     const std::string& what);
+                                     const std::string& what,
+                                     const std::vector<std::string>& may_be_empty = {});
 
 }  // namespace erythro

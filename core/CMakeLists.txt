@@ -5,6 +5,7 @@ add_library(erythro_core
   link_table.cpp
   energy.cpp
   hessian.cpp
-  moduli.cpp)
+  moduli.cpp
+  parameter_derivatives.cpp)
 erythro_library(core)
 target_link_libraries(erythro_core PUBLIC erythro_mesh Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)

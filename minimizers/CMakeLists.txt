@@ -7,6 +7,7 @@ add_library(erythro_minimizers
   lbfgs.cpp
   stability.cpp
   certify.cpp
+  sensitivity.cpp
   cgmd.cpp
   fire.cpp)
 erythro_library(minimizers)

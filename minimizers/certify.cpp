@@ -28,8 +28,8 @@ double rms_radius(const Eigen::VectorXd& x) {
   return std::sqrt((p.colwise() - c).squaredNorm() / static_cast<double>(nv));
 }
 
-// Conjugate gradients for (P H P + shift I) y = P b on range(P), preconditioned by `factor` (a
-// factorization at a larger shift): the correction where S + tau I could not be factorized.
+}  // namespace
+
 Eigen::VectorXd projected_cg(const core::Hessian& H, const Eigen::MatrixXd& Q, double shift,
                              const HessianFactor& factor, const Eigen::VectorXd& b) {
   auto project = [&](Eigen::VectorXd v) {
@@ -55,8 +55,6 @@ Eigen::VectorXd projected_cg(const core::Hessian& H, const Eigen::MatrixXd& Q, d
   }
   return y;
 }
-
-}  // namespace
 
 double curvature_threshold(const Eigen::VectorXd& x, double thermal_kBT) {
   const double n = static_cast<double>(x.size() / 3), l = rms_radius(x);

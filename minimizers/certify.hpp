@@ -72,6 +72,13 @@ struct Certificate {
 // The threshold tau (pN/nm) at x for `thermal_kBT` (above).
 double curvature_threshold(const Eigen::VectorXd& x, double thermal_kBT);
 
+// Conjugate gradients for (P H P + shift I) y = P b on range(P) (P = I - Q Q^T), preconditioned
+// by `factor` (a factorization with Q at the same or a larger shift), to a relative residual of
+// 1e-10 or 500 iterations: the correction where S + tau I could not be factorized, and the
+// implicit-function solve of minimizers/sensitivity.hpp (shift 0).
+Eigen::VectorXd projected_cg(const core::Hessian& H, const Eigen::MatrixXd& Q, double shift,
+                             const HessianFactor& factor, const Eigen::VectorXd& b);
+
 // The second-order test at x (gradient g) and, at a verified minimum, the Newton correction.
 // With `factor`, the factorization is done in it (its symbolic analysis reused, and left to the
 // caller, e.g. as Newton's next preconditioner).

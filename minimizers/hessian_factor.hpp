@@ -60,6 +60,7 @@ class HessianFactor {
   Eigen::VectorXd solve_projected(const Eigen::VectorXd& b) const;
   // Negative eigenvalues of P H P + shift I on range(P) (of H + shift I if no Q was given).
   int negative_eigenvalues() const { return negative_; }
+  int rigid_modes() const { return static_cast<int>(Q_.cols()); }
   // CHOLMOD's numeric factorizations and symbolic analyses so far.
   int factorizations() const { return factorizations_; }
   int analyses() const { return analyses_; }

@@ -294,6 +294,15 @@ HessianFactor& Newton::factor_at(const Eigen::VectorXd& x) {
   return factor_->hf;
 }
 
+const HessianFactor* Newton::certified_factor(const Eigen::VectorXd& x) const {
+  const HessianFactor& f = factor_->hf;
+  const bool exact = factor_->kind == core::HessianKind::exact && !f.positive_part_only();
+  return f.valid() && exact && f.rigid_modes() > 0 && factor_->at.size() == x.size() &&
+                 factor_->at == x
+             ? &f
+             : nullptr;
+}
+
 void Newton::restore(const Problem& problem, const Preconditioner& p) {
   factor_->hf.invalidate();
   if (p.at.size() == 0) return;

@@ -99,6 +99,10 @@ class Newton {
   // factor, exact at its start (a load step changes only terms linear in x), and the symbolic
   // analysis is shared.
   HessianFactor& factor_at(const Eigen::VectorXd& x);
+  // That factor if it is the certified ending's at exactly x (the exact Hessian, shifted, with
+  // the rigid modes bordered out), else null: for further solves at x, such as the
+  // implicit-function theorem's (minimizers/sensitivity.hpp).
+  const HessianFactor* certified_factor(const Eigen::VectorXd& x) const;
 
  private:
   struct Factor;

@@ -3,6 +3,10 @@
 
     python3 scripts/plot.py tweezers DIR   # DIR/tweezers.png (paper Fig. 8), DIR/sections.png
     python3 scripts/plot.py sections DIR   # DIR/sections.png: cross sections (paper Fig. 7)
+    python3 scripts/plot.py sensitivities DIR  # DIR/sensitivities.png: d(diameter)/d(parameter)
+                                           # against force (stretch --sensitivities)
+    python3 scripts/plot.py calibration DIR  # DIR/calibration.png: data, fit, 95% band and the
+                                           # held-out prediction (erythro calibrate)
     python3 scripts/plot.py deflation DIR  # DIR/deflation.png (sections), deflation_renders.png,
                                            # deflation_branches.png (Eq. 17 continuation)
     python3 scripts/plot.py network DIR    # DIR/render.png: balls by degree (paper Figs. 2-3),
@@ -91,6 +95,75 @@ def tweezers(d):
     save(fig, os.path.join(d, "tweezers.png"))
     if os.path.exists(os.path.join(d, "sections.csv")):
         sections(d)
+
+
+def sensitivities(d):
+    """d(axial)/d(theta) and d(transverse)/d(theta) against force, per unit of each flag, each
+    scaled by the parameter's value (the change for a 100% change of the parameter)."""
+    rows = read_csv(os.path.join(d, "sensitivities.csv"))
+    names = list(dict.fromkeys(r["parameter"] for r in rows))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    for i, name in enumerate(names):
+        sel = [r for r in rows if r["parameter"] == name and r["d_axial_um"] != "nan"]
+        F = column(sel, "force_pN")
+        v = column(sel, "value")
+        for ax, key in zip(axes, ["d_axial_um", "d_transverse_um"]):
+            y = [a * (b if name != "force" else 1) for a, b in zip(column(sel, key), v)]
+            ax.plot(F, y, "-o", ms=3, color="C%d" % i,
+                    label=name + (" (per pN)" if name == "force" else " x value"))
+    for ax, what in zip(axes, ["axial", "transverse"]):
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_xlabel("force (pN)")
+        ax.set_ylabel("d %s / d ln(theta) (µm)" % what)
+        ax.set_title("%s diameter: sensitivity by the implicit-function theorem" % what,
+                     fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    save(fig, os.path.join(d, "sensitivities.png"))
+
+
+def calibration(d):
+    """The fitted ramp with its 95% band (from the Laplace covariance), the fitted data and the
+    held-out data with their error bars."""
+    with open(os.path.join(d, "calibration.json")) as f:
+        info = json.load(f)
+    rows = read_csv(os.path.join(d, "calibration.csv"))
+    F = column(rows, "force_pN")
+    fig, ax = plt.subplots(figsize=(6.8, 5))
+    for key, color, label in [("axial", "C0", "axial"), ("transverse", "C3", "transverse")]:
+        y = column(rows, key + "_um")
+        s = column(rows, key + "_sd_um")
+        ax.plot(F, y, "-", color=color, lw=2, label="fit, " + label)
+        ax.fill_between(F, [a - 1.96 * b for a, b in zip(y, s)],
+                        [a + 1.96 * b for a, b in zip(y, s)], color=color, alpha=0.2, lw=0)
+    sets = [("fit", "o", info.get("experiment", "fitted"))]
+    if "heldout" in info:
+        sets.append(("heldout", "^", info.get("heldout_file", "held out")))
+    for key, marker, name in sets:
+        pts = info[key]["comparison"]
+        Fe = [p["force_pN"] for p in pts]
+        for obs, color in [("axial", "C0"), ("transverse", "C3")]:
+            err = [p[obs + "_err_um"] or 0.0 for p in pts]  # null: no bar
+            ax.errorbar(Fe, [p[obs + "_exp_um"] for p in pts], yerr=err, fmt=marker,
+                        color=color, mfc="white" if key == "fit" else color, capsize=3,
+                        alpha=1 if key == "fit" else 0.6,
+                        label="%s data, %s (%s)" % (key, obs, os.path.basename(name)))
+    pars = ", ".join("%s = %.4g ± %.2g" % (k, v["value"], v["sd"])
+                     for k, v in info["parameters"].items())
+    fit, held = info["fit"], info.get("heldout")
+    title = "Calibration: %s\nfit: axial %.1f%%, transverse %.1f%% mean error" % (
+        pars, 100 * fit["mean_rel_err_axial"], 100 * fit["mean_rel_err_transverse"])
+    if held:
+        title += "; held out within bars: axial %d/%d, transverse %d/%d" % (
+            held["within_bars_axial"], held["points_with_bars_axial"],
+            held["within_bars_transverse"], held["points_with_bars_transverse"])
+    ax.set_title(title, fontsize=8)
+    ax.set_xlabel("force (pN)")
+    ax.set_ylabel("diameter (µm)")
+    ax.set_xlim(left=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    save(fig, os.path.join(d, "calibration.png"))
 
 
 PLANES = [("xy", "side: x (stretch) and y (disc axis)", "x (µm)", "y (µm)"),
@@ -814,6 +887,7 @@ def accuracy(d):
 
 def main(argv):
     kinds = {"tweezers": tweezers, "sections": sections, "deflation": deflation,
+             "sensitivities": sensitivities, "calibration": calibration,
              "network": network, "md": md, "md-check": md_check,
              "runtime-vs-error": runtime_vs_error, "accuracy": accuracy}
     if len(argv) != 3 or argv[1] not in kinds:

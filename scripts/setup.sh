@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev            # dense and sparse linear algebra
   libnlopt-cxx-dev         # L-BFGS
+  libceres-dev             # Levenberg-Marquardt of erythro calibrate
   libsuitesparse-dev       # CHOLMOD
   libopenblas0-serial      # fast BLAS for CHOLMOD (serial: threaded BLAS is slower on its small blocks)
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev  # Delaunay triangulation on the sphere

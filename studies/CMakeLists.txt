@@ -1,5 +1,6 @@
 # erythro::studies: the paper's studies as library calls (the program is app/).
 add_library(erythro_studies
+  calibration.cpp
   checkpoint.cpp
   demo.cpp
   continuation.cpp
@@ -24,4 +25,6 @@ add_library(erythro_studies
   tweezers.cpp)
 erythro_library(studies)
 target_link_libraries(erythro_studies PUBLIC erythro_minimizers nlohmann_json::nlohmann_json
-  PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
+  PRIVATE OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
+  -Wl,--push-state,--no-as-needed,-lblas,--pop-state Ceres::ceres
+  NLopt::nlopt)

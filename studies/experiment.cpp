@@ -14,7 +14,7 @@ namespace erythro::studies {
 std::vector<TweezersPoint> read_tweezers_csv(const std::string& path) {
   const std::vector<CsvRow> rows = read_numeric_csv(
       path, {"force_pN", "axial_um", "axial_err_um", "transverse_um", "transverse_err_um"},
-      "the experiment file");
+      "the experiment file", {"axial_err_um", "transverse_err_um"});
   if (rows.empty()) throw Error(path + ": no data rows");
   std::vector<TweezersPoint> points;
   for (const CsvRow& r : rows) {

@@ -11,7 +11,9 @@ struct TweezersPoint {
 };
 
 // Reads a CSV with the header columns force_pN, axial_um, axial_err_um, transverse_um and
-// transverse_err_um (any order, other columns ignored). Throws erythro::Error naming the file
+// transverse_err_um (any order, other columns ignored). An empty error cell (a bar the source does
+// not give) reads as NaN: the point is compared, but not weighted or counted within bars. Throws
+// erythro::Error naming the file
 // and line of a missing column, a malformed or non-finite number, or a short row.
 std::vector<TweezersPoint> read_tweezers_csv(const std::string& path);
 

@@ -5,12 +5,21 @@
 
 #include "base/atomic_file.hpp"
 #include "base/error.hpp"
+#include "core/parameter_derivatives.hpp"
 #include "studies/checkpoint.hpp"
 #include "studies/experiment.hpp"
 #include "studies/interrupt.hpp"
 #include "studies/parameter_settings.hpp"
 
 namespace erythro::studies {
+
+namespace {
+std::vector<std::string> sensitivity_names() {
+  std::vector<std::string> names = core::model_parameter_names();
+  names.push_back("force");
+  return names;
+}
+}  // namespace
 
 const std::vector<Setting<StretchSettings>>& stretch_settings() {
   using S = StretchSettings;
@@ -59,6 +68,14 @@ const std::vector<Setting<StretchSettings>>& stretch_settings() {
                    "(paper Fig. 7; none: the parameters' bending)",
            .choices = {"eq4", "eq15"},
            .fingerprint = false},
+          {.key = "sensitivities",
+           .flag = "--sensitivities",
+           .member = &S::sensitivities,
+           .unit = "",
+           .help = "parameters whose derivatives of the diameters every load step reports, by "
+                   "the implicit-function theorem, per unit of the parameter's flag: writes "
+                   "DIR/sensitivities.csv",
+           .choices = sensitivity_names()},
           {.key = "plot",
            .flag = "--no-plot",
            .member = &S::plot,
@@ -173,6 +190,37 @@ nlohmann::json write_ramp_outputs(const StretchStudy& study, const std::string& 
 }
 }  // namespace
 
+// The parameters of `names` at the flags' values, each with d theta_network / d theta_flag: the
+// coarse-graining of Parameters::coarse_grained differentiated by central differences (it is
+// linear in every parameter but theta0, whose map is smooth).
+std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::string>& names,
+                                                         const core::Parameters& flags,
+                                                         const StartNetwork& start) {
+  std::vector<SensitivityParameter> out;
+  for (const std::string& name : names) {
+    const auto m = core::model_parameter_from_string(name);
+    if (!m) {
+      out.push_back({name, 0, 1});  // the force
+      continue;
+    }
+    core::Parameters p = flags;
+    const double value = core::value_of(p, *m);
+    double chain = 1;
+    if (start.coarse_grain) {
+      const double h = 1e-6 * std::max(1.0, std::abs(value));
+      auto network_value = [&](double v) {
+        core::Parameters q = flags;
+        core::value_of(q, *m) = v;
+        core::Parameters c = q.coarse_grained(start.mean_link_nm);
+        return core::value_of(c, *m);
+      };
+      chain = (network_value(value + h) - network_value(value - h)) / (2 * h);
+    }
+    out.push_back({name, value, chain});
+  }
+  return out;
+}
+
 StretchResult run_stretch(const StretchStudy& study, const std::string& out, bool resume,
                           bool quiet, const GivenStart* given) {
   const StretchSettings& ss = study.settings;
@@ -192,6 +240,7 @@ StretchResult run_stretch(const StretchStudy& study, const std::string& out, boo
   StudyStart begun = study_start(study.network, study.parameters, study.reference_chosen, given);
   StartNetwork& start = begun.network;
   const core::Parameters& params = begun.parameters;
+  rs.sensitivities = sensitivity_parameters(ss.sensitivities, study.parameters, start);
   const core::Energy e0(start.surface.topology, params, start.reference);
   if (!e0.evaluate(start.surface.x).feasible)
     throw Error(name + ": the start is outside the energy's domain: " +

@@ -25,6 +25,10 @@ struct StretchSettings {
   // One ramp per model, compared at the snapshot forces (Fig. 7); empty: the parameters' model.
   std::vector<std::string> bending_models;
   bool plot = true;  // figures (the program draws them; the study only writes data)
+  // Parameters (p, k_bend, theta0, k_surface, k_volume, lmax_ratio, force) whose derivatives
+  // of the diameters every step reports, by the implicit-function theorem, in
+  // DIR/sensitivities.csv.
+  std::vector<std::string> sensitivities;
 };
 const std::vector<Setting<StretchSettings>>& stretch_settings();
 
@@ -54,6 +58,12 @@ struct StretchResult {
   bool converged = true;                            // every step of every ramp
   bool interrupted = false;                         // SIGINT or SIGTERM stopped a ramp
 };
+
+// The parameters of `names` (model parameters or "force") at the values of `flags`, each with
+// d theta_network / d theta_flag for `start` (the coarse-graining's chain factor).
+std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::string>& names,
+                                                         const core::Parameters& flags,
+                                                         const StartNetwork& start);
 
 // Runs the ramp for each bending model into `out` (one subdirectory per model when there are
 // two): tweezers.csv, tweezers.json, the checkpoint, snapshots and sections.csv, with

@@ -1,5 +1,6 @@
 #include "studies/tweezers.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,25 +10,86 @@
 
 #include "base/atomic_file.hpp"
 #include "base/error.hpp"
+#include "core/parameter_derivatives.hpp"
 #include "mesh/io.hpp"
+#include "minimizers/sensitivity.hpp"
 #include "studies/checkpoint.hpp"
 #include "studies/interrupt.hpp"
 #include "studies/observables.hpp"
 
 namespace erythro::studies {
 
-Diameters tweezers_diameters(const mesh::Points& x, const std::vector<core::PointLoad>& loads) {
-  double xmax = -1e300, xmin = 1e300;
+namespace {
+// The vertices the diameters are measured between: the outermost loaded ones along x, the one
+// farthest from the axis through the centre of mass, and the outermost along the width's
+// direction w (below).
+struct Extremes {
+  int x_plus = -1, x_minus = -1, radial = 0, w_max = 0, w_min = 0;
+  Eigen::Vector3d centre;
+  Eigen::Matrix2d C;     // second moments of (y, z) about the centre
+  Eigen::Vector2d w, t;  // C's eigenvectors: the width's direction, the thickness's
+  double lambda_w = 0, lambda_t = 0;
+};
+Extremes extremes(const mesh::Points& x, const std::vector<core::PointLoad>& loads) {
+  Extremes e;
   for (const auto& l : loads) {
-    if (l.force.x() > 0) xmax = std::max(xmax, x(0, l.vertex));  // N+
-    if (l.force.x() < 0) xmin = std::min(xmin, x(0, l.vertex));  // N-
+    const int v = l.vertex;
+    if (l.force.x() > 0 && (e.x_plus < 0 || x(0, v) > x(0, e.x_plus))) e.x_plus = v;     // N+
+    if (l.force.x() < 0 && (e.x_minus < 0 || x(0, v) < x(0, e.x_minus))) e.x_minus = v;  // N-
   }
-  const Eigen::Vector3d c = x.rowwise().mean();
-  double r2 = 0;
-  for (int v = 0; v < x.cols(); ++v)
-    r2 =
-        std::max(r2, (x(1, v) - c.y()) * (x(1, v) - c.y()) + (x(2, v) - c.z()) * (x(2, v) - c.z()));
-  return {std::abs(xmax - xmin) * 1e-3, 2 * std::sqrt(r2) * 1e-3};
+  e.centre = x.rowwise().mean();
+  const Eigen::Matrix2Xd r = x.bottomRows<2>().colwise() - e.centre.tail<2>();
+  // The loads leave the rotation about x free, so the width is measured in the cell's own frame:
+  // across the stretch along the cell's larger principal axis in the y-z plane (the disc's
+  // plane; the smaller is its axis, the microscope's optical axis).
+  e.C = r * r.transpose() / static_cast<double>(x.cols());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(e.C);
+  e.t = eig.eigenvectors().col(0), e.w = eig.eigenvectors().col(1);
+  e.lambda_t = eig.eigenvalues()[0], e.lambda_w = eig.eigenvalues()[1];
+  double r2 = -1, hi = -1e300, lo = 1e300;
+  for (int v = 0; v < x.cols(); ++v) {
+    if (r.col(v).squaredNorm() > r2) r2 = r.col(v).squaredNorm(), e.radial = v;
+    const double s = e.w.dot(r.col(v));
+    if (s > hi) hi = s, e.w_max = v;
+    if (s < lo) lo = s, e.w_min = v;
+  }
+  return e;
+}
+}  // namespace
+
+Diameters tweezers_diameters(const mesh::Points& x, const std::vector<core::PointLoad>& loads) {
+  const Extremes e = extremes(x, loads);
+  const double axial = e.x_plus < 0 || e.x_minus < 0 ? 0 : x(0, e.x_plus) - x(0, e.x_minus);
+  const Eigen::Vector2d r = x.col(e.radial).tail<2>() - e.centre.tail<2>();
+  const double width = e.w.dot(x.col(e.w_max).tail<2>() - x.col(e.w_min).tail<2>());
+  return {std::abs(axial) * 1e-3, 2 * r.norm() * 1e-3, width * 1e-3};
+}
+
+Diameters tweezers_diameters_derivative(const mesh::Points& x,
+                                        const std::vector<core::PointLoad>& loads,
+                                        const mesh::Points& dx) {
+  const Extremes e = extremes(x, loads);
+  Diameters d;
+  if (e.x_plus >= 0 && e.x_minus >= 0) {
+    const double axial = x(0, e.x_plus) - x(0, e.x_minus);
+    d.axial_um = (axial < 0 ? -1 : 1) * (dx(0, e.x_plus) - dx(0, e.x_minus)) * 1e-3;
+  }
+  // D_T = 2 |r|, r = (y, z)_radial - centre: dD_T = 2 r . dr / |r|, the centre moving by the mean.
+  const Eigen::Vector2d r = x.col(e.radial).tail<2>() - e.centre.tail<2>();
+  const Eigen::Vector3d dc = dx.rowwise().mean();
+  const Eigen::Vector2d dr = dx.col(e.radial).tail<2>() - dc.tail<2>();
+  if (r.norm() > 0) d.transverse_um = 2 * r.dot(dr) / r.norm() * 1e-3;
+  // The width w . (r_max - r_min): the pair moves, and w turns with the second moments,
+  // dw = (t . dC w) / (lambda_w - lambda_t) t (first-order perturbation of an eigenvector).
+  const Eigen::Matrix2Xd rr = x.bottomRows<2>().colwise() - e.centre.tail<2>();
+  const Eigen::Matrix2Xd dr_all = dx.bottomRows<2>().colwise() - dc.tail<2>();
+  const Eigen::Matrix2d dC =
+      (dr_all * rr.transpose() + rr * dr_all.transpose()) / static_cast<double>(x.cols());
+  const Eigen::Vector2d dw = (e.t.dot(dC * e.w) / (e.lambda_w - e.lambda_t)) * e.t;
+  const Eigen::Vector2d span = x.col(e.w_max).tail<2>() - x.col(e.w_min).tail<2>();
+  const Eigen::Vector2d dspan = dx.col(e.w_max).tail<2>() - dx.col(e.w_min).tail<2>();
+  d.width_um = (e.w.dot(dspan) + dw.dot(span)) * 1e-3;
+  return d;
 }
 
 namespace {
@@ -47,6 +109,55 @@ mesh::Points points_from_json(const nlohmann::json& j, Eigen::Index vertices,
   return x;
 }
 
+const char* kSensitivityHeader =
+    "force_pN,parameter,value,d_axial_um,d_transverse_um,d_width_um,solve_residual\n";
+
+// The sensitivities at one load step: the IFT at x, one factorization for every parameter;
+// NaN where x is not a verified minimum. As rows of sensitivities.csv, and as the step's JSON
+// {"<parameter>": {"d_axial_um", "d_transverse_um", "d_width_um", "solve_residual"}}.
+struct StepSensitivities {
+  std::string rows;
+  nlohmann::json json = nlohmann::json::object();
+  std::vector<mesh::Points> dx;  // per parameter, per unit of its flag (verified minima only)
+};
+StepSensitivities sensitivities_at(const core::Energy& energy, const mesh::Points& reference,
+                                   const mesh::Points& x, const std::vector<core::PointLoad>& unit,
+                                   double F, const std::vector<SensitivityParameter>& which,
+                                   bool minimum, minimizers::EquilibriumSensitivity& ift,
+                                   const minimizers::HessianFactor* certified) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (minimum) ift.prepare(minimizers::EnergyProblem(energy), minimizers::flat(x), certified);
+  StepSensitivities out;
+  for (const SensitivityParameter& s : which) {
+    Diameters d{nan, nan, nan};
+    double residual = nan;
+    if (minimum) {
+      mesh::Points dg = mesh::Points::Zero(3, x.cols());
+      if (s.name == "force")
+        for (const auto& l : unit) dg.col(l.vertex) -= l.force;  // d(-f . x)/dx per unit F
+      else
+        dg = core::parameter_gradient(energy, reference, x,
+                                      *core::model_parameter_from_string(s.name));
+      const auto sol = ift.solve(minimizers::flat(dg));
+      out.dx.push_back(s.chain * minimizers::points(sol.dx));
+      d = tweezers_diameters_derivative(x, unit, minimizers::points(sol.dx));
+      d = {s.chain * d.axial_um, s.chain * d.transverse_um, s.chain * d.width_um};
+      residual = sol.residual;
+    }
+    char line[320];
+    std::snprintf(line, sizeof line, "%.10g,%s,%.10g,%.10g,%.10g,%.10g,%.3g\n", F, s.name.c_str(),
+                  s.name == "force" ? F : s.value, d.axial_um, d.transverse_um, d.width_um,
+                  residual);
+    out.rows += line;
+    auto number = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
+    out.json[s.name] = {{"d_axial_um", number(d.axial_um)},
+                        {"d_transverse_um", number(d.transverse_um)},
+                        {"d_width_um", number(d.width_um)},
+                        {"solve_residual", number(residual)}};
+  }
+  return out;
+}
+
 }  // namespace
 
 RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& reference,
@@ -62,7 +173,9 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
       "step,force_pN,axial_um,axial_um_err,transverse_um,transverse_um_err,energy_pN_nm,"
       "energy_pN_nm_err,residual_rms_pN,residual_max_pN,iterations,wall_s,stop_reason,minimum,"
       "lowest_eigenvalue_pN_per_nm\n";
-  std::string rows;  // one per step done
+  std::string rows;       // one per step done
+  std::string sens_rows;  // sensitivities.csv, those of the steps done
+  minimizers::EquilibriumSensitivity ift;
   RampResult out;
   out.steps = nlohmann::json::array();
   int first = 0;
@@ -77,6 +190,7 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
         throw Error(checkpoint + ": corrupt checkpoint (steps_done)");
       x = points_from_json(j.at("x"), n, checkpoint);
       rows = j.at("csv_rows").get<std::string>();
+      sens_rows = j.value("sensitivity_rows", std::string());
       out.steps = j.at("steps");
       for (const auto& s : j.at("snapshots"))
         out.snapshots[s.at("force_pN").get<double>()] = points_from_json(s.at("x"), n, checkpoint);
@@ -119,6 +233,10 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
     std::vector<core::PointLoad> loads = unit;
     for (auto& l : loads) l.force *= F;
     const core::Energy energy(start.topology, params, reference, loads);
+    if (rs.warm_starts && k < static_cast<int>(rs.warm_starts->size())) {
+      const mesh::Points& w = (*rs.warm_starts)[k];
+      if (w.cols() == n && energy.evaluate(w).feasible) x = w;
+    }
     // Every step reports the ramp's observables with their error estimates (studies/observables).
     const CellGoal goal(energy, CellGoal::Set::tweezers, unit);
     relax_settings.goal = &goal;
@@ -158,7 +276,19 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
     j["force_pN"] = F;
     j["axial_um"] = d.axial_um;
     j["transverse_um"] = d.transverse_um;
+    j["width_um"] = d.width_um;
+    if (!rs.sensitivities.empty()) {
+      const StepSensitivities s = sensitivities_at(energy, reference, x, unit, F, rs.sensitivities,
+                                                   r.minimum == minimizers::Minimum::verified, ift,
+                                                   newton.certified_factor(minimizers::flat(x)));
+      sens_rows += s.rows;
+      j["sensitivities"] = s.json;
+      if (rs.keep_shapes) out.tangents.push_back(s.dx);
+      write_atomically(dir + "/sensitivities.csv",
+                       [&](std::ostream& os) { os << kSensitivityHeader << sens_rows; });
+    }
     out.steps.push_back(j);
+    if (rs.keep_shapes) out.shapes.push_back(x);
     // After every step, so that an interrupted ramp leaves the steps done.
     write_atomically(dir + "/tweezers.csv", [&](std::ostream& os) { os << header << rows; });
     for (double snap : rs.snapshots_pN)
@@ -182,13 +312,10 @@ RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& referen
                         {"shift", p.shift},
                         {"kind", p.kind == core::HessianKind::convex ? "convex" : "exact"},
                         {"positive_part", p.positive_part}};
-    const nlohmann::json c = {{"fingerprint", fingerprint},
-                              {"steps_done", k + 1},
-                              {"csv_rows", rows},
-                              {"steps", out.steps},
-                              {"x", flat_json(x)},
-                              {"snapshots", snapshots},
-                              {"preconditioner", preconditioner}};
+    const nlohmann::json c = {{"fingerprint", fingerprint}, {"steps_done", k + 1},
+                              {"csv_rows", rows},           {"sensitivity_rows", sens_rows},
+                              {"steps", out.steps},         {"x", flat_json(x)},
+                              {"snapshots", snapshots},     {"preconditioner", preconditioner}};
     write_atomically(checkpoint, [&](std::ostream& os) { os << c.dump() << '\n'; });
     if (rs.progress)
       std::fprintf(stderr,

@@ -17,11 +17,31 @@ namespace erythro::studies {
 
 // Axial diameter |x_max(N+) - x_min(N-)| over the loaded vertices, and transverse diameter
 // 2 max sqrt(y^2 + z^2) about the centre of mass (paper, Figs. 6-8), in um. N+ and N- are told
-// apart by the sign of the loads' x force.
+// apart by the sign of the loads' x force. Beside the paper's D_T, the width as the experiment
+// sees it: the cell's projected width perpendicular to the stretch in the image plane. The cell
+// lies flat, its disc axis along the microscope's optical axis; the loads leave the rotation
+// about x free, so that axis is the cell's own, the smaller principal axis of its junctions'
+// (y, z) second moments, and the width is the extent along the larger. Every comparison with
+// an experiment uses the paper's D_T; the width is reported beside it.
 struct Diameters {
-  double axial_um = 0, transverse_um = 0;
+  double axial_um = 0, transverse_um = 0, width_um = 0;
 };
 Diameters tweezers_diameters(const mesh::Points& x, const std::vector<core::PointLoad>& loads);
+// Their derivatives along a displacement field dx (3 x N): grad(D) . dx, with the extreme
+// vertices of x (the diameters are differentiable where they are unique). In um per unit of
+// dx's parameter.
+Diameters tweezers_diameters_derivative(const mesh::Points& x,
+                                        const std::vector<core::PointLoad>& loads,
+                                        const mesh::Points& dx);
+
+// A parameter whose sensitivities the ramp reports (minimizers/sensitivity.hpp): a model
+// parameter (core/parameter_derivatives.hpp) or "force", with its value and d theta / d theta_flag
+// (the coarse-graining's chain factor; 1 on the paper's network) to report per unit of the flag.
+struct SensitivityParameter {
+  std::string name;
+  double value = 0;
+  double chain = 1;
+};
 
 struct RampSettings {
   double force_max_pN = 200;
@@ -30,6 +50,15 @@ struct RampSettings {
   RelaxSettings relax;               // solver and tolerances of each step
   bool progress = true;              // one line per step on stderr
   std::string label;                 // prefix of the progress lines
+  // d(axial, transverse, width)/d theta at every step that is a verified minimum, into
+  // dir/sensitivities.csv (empty: none).
+  std::vector<SensitivityParameter> sensitivities;
+  // Where each step starts, if not at the last step's equilibrium (the first: `start`): e.g.
+  // the last calibration ramp's equilibria moved along their tangents dx/dtheta. A start
+  // outside the energy's domain is passed over. The grip is chosen on `start` all the same.
+  const std::vector<mesh::Points>* warm_starts = nullptr;
+  // Keep every step's equilibrium and its tangents dx/dtheta (RampResult::shapes, tangents).
+  bool keep_shapes = false;
 };
 
 struct RampResult {
@@ -39,6 +68,10 @@ struct RampResult {
   bool converged = true;                     // every step done converged
   bool interrupted = false;  // SIGINT or SIGTERM (studies/interrupt.hpp) stopped the ramp
   int resumed_steps = 0;     // steps taken from the checkpoint (--resume), not recomputed
+  // With RampSettings::keep_shapes: per step, the equilibrium and, per sensitivity parameter,
+  // dx/dtheta per unit of its flag (empty where the step is not a verified minimum).
+  std::vector<mesh::Points> shapes;
+  std::vector<std::vector<mesh::Points>> tangents;
   bool completed() const { return !interrupted; }
 };
 

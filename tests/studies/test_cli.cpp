@@ -1110,7 +1110,7 @@ TEST_F(Cli, EveryShippedSceneResolves) {
     const std::string text = read_text(e.path());
     std::string study = "stretch";
     // A sweep scene names its study too ([sweep] study = ...): "sweep" is looked for last.
-    for (const char* name : {"deflate", "generate", "md", "md-check", "sweep"})
+    for (const char* name : {"deflate", "generate", "md", "md-check", "calibrate", "sweep"})
       if (text.find("study = \"" + std::string(name) + "\"") != std::string::npos) study = name;
     // A sweep runs in the Python module's driver, which sanitizer builds do not have.
     if (study == "sweep" &&
@@ -1126,9 +1126,11 @@ TEST_F(Cli, EveryShippedSceneResolves) {
     ASSERT_EQ(r.status, 0) << e.path() << ": " << r.err;
     const json j = json::parse(r.out);
     EXPECT_EQ(j["study"], study);
-    if (study == "stretch" && text.find("experiment") != std::string::npos) {
+    if ((study == "stretch" || study == "calibrate") &&
+        text.find("experiment") != std::string::npos) {
       EXPECT_EQ(j["experiment_points"], 13) << e.path();  // Mills et al. 2004
     }
+    if (study == "calibrate") EXPECT_EQ(j["heldout_points"], 13) << e.path();  // Suresh 2005
     ++n;
   }
   EXPECT_GE(n, 4);

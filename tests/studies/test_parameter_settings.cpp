@@ -10,6 +10,7 @@
 #include <string>
 
 #include "base/error.hpp"
+#include "studies/calibration.hpp"
 #include "studies/deflation.hpp"
 #include "studies/fig4.hpp"
 #include "studies/generate.hpp"
@@ -105,6 +106,7 @@ TEST(StudySettings, DocsTablesAreTheTables) {
   using namespace erythro::studies;
   expect_docs_table("stretch settings", settings_markdown(stretch_settings(), "stretch"));
   expect_docs_table("deflate settings", settings_markdown(deflate_settings(), "deflate"));
+  expect_docs_table("calibrate settings", settings_markdown(calibration_settings(), "calibrate"));
   expect_docs_table("relax settings", settings_markdown(relax_run_settings(), ""));
   expect_docs_table("fig4 settings", settings_markdown(fig4_settings(), ""));
   expect_docs_table("md settings", settings_markdown(md_settings(), "md"));
