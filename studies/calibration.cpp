@@ -174,7 +174,8 @@ class RampModel {
         start_.coarse_grain ? user.coarse_grained(start_.mean_link_nm) : user;
     RampSettings rs = rs_;
     if (jacobian)
-      rs.sensitivities = sensitivity_parameters(study_.settings.parameters, user, start_);
+      rs.sensitivities = sensitivity_parameters(study_.settings.parameters, user,
+                                                start_.coarse_grain, start_.mean_link_nm);
     // Warm starts: the nearest of the last converged ramps (in relative distance), its
     // equilibria moved along their tangents, x + dx/dtheta dtheta, when the step is small (a
     // first-order predictor from the IFT; Newton then needs a step or two per load step).

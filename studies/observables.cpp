@@ -45,4 +45,18 @@ std::vector<minimizers::Estimate> CellGoal::estimate(const Eigen::VectorXd& xv,
   return out;
 }
 
+std::vector<std::pair<std::string, double>> directional_derivatives(const minimizers::Goal& goal,
+                                                                    const Eigen::VectorXd& x,
+                                                                    const Eigen::VectorXd& dx) {
+  std::vector<std::pair<std::string, double>> out;
+  const double largest = minimizers::points(dx).colwise().norm().maxCoeff();
+  const double e = largest > 0 ? 1e-4 / largest : 1.0;
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+  const auto plus = goal.estimate(x, g, e * dx), minus = goal.estimate(x, g, -e * dx);
+  for (size_t k = 0; k < plus.size(); ++k)
+    if (plus[k].name != "energy_pN_nm")
+      out.push_back({plus[k].name, (plus[k].error - minus[k].error) / (2 * e)});
+  return out;
+}
+
 }  // namespace erythro::studies

@@ -5,6 +5,7 @@
 // (grad(q) . dx to first order; the diameter along the farthest pair of x and the thickness
 // along the axis of x, so that a change of pair or of a degenerate axis does not count as
 // error). The energy's estimate is the decrement g^T H^-1 g / 2.
+#include <utility>
 #include <vector>
 
 #include "core/energy.hpp"
@@ -27,6 +28,15 @@ class CellGoal : public minimizers::Goal {
   Set set_;
   std::vector<core::PointLoad> unit_loads_;
 };
+
+// The derivatives of a goal's observables (all but the energy) along a displacement field dx
+// (3N): (q(x + e dx) - q(x - e dx)) / 2e, with e moving no junction by more than 1e-4 nm. The
+// observables are piecewise smooth in x (a diameter's farthest pair, the thickness's axis held
+// at x's), so the central difference is exact to about 1e-8 of the derivative. By name, e.g.
+// "diameter_um".
+std::vector<std::pair<std::string, double>> directional_derivatives(const minimizers::Goal& goal,
+                                                                    const Eigen::VectorXd& x,
+                                                                    const Eigen::VectorXd& dx);
 
 // The estimates as JSON keys: {"<name>_err": error} for each (e.g. "axial_um_err").
 template <class Json>

@@ -1,14 +1,27 @@
 #include "studies/relax_study.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 
 #include "base/atomic_file.hpp"
 #include "base/error.hpp"
+#include "core/parameter_derivatives.hpp"
 #include "mesh/io.hpp"
+#include "minimizers/sensitivity.hpp"
 #include "studies/network.hpp"
+#include "studies/observables.hpp"
+#include "studies/tweezers.hpp"
 
 namespace erythro::studies {
+
+namespace {
+std::vector<std::string> sensitivity_names() {
+  std::vector<std::string> names = core::model_parameter_names();
+  names.push_back("force");
+  return names;
+}
+}  // namespace
 
 const std::vector<Setting<RelaxRunSettings>>& relax_run_settings() {
   using S = RelaxRunSettings;
@@ -71,6 +84,13 @@ const std::vector<Setting<RelaxRunSettings>>& relax_run_settings() {
            .help = "L-BFGS correction pairs kept",
            .lo = 1,
            .hi = 1000},
+          {.key = "sensitivities",
+           .flag = "--sensitivities",
+           .member = &S::sensitivities,
+           .unit = "",
+           .help = "parameters whose derivatives of the shape's observables summary.json reports "
+                   "(implicit-function theorem; force needs --tweezers-force)",
+           .choices = sensitivity_names()},
       };)
   return table;
 }
@@ -92,6 +112,39 @@ RelaxSettings relax_settings(const RelaxStudy& study, bool quiet) {
   return r;
 }
 
+// summary.json's "sensitivities": per parameter its value and, at a verified minimum, the
+// derivatives of the shape's observables per unit of its flag (null elsewhere).
+nlohmann::json sensitivities_json(const core::Energy& energy, const mesh::Points& reference,
+                                  const mesh::Points& x, const RelaxStudy& study,
+                                  const minimizers::Report& report, bool coarse_grain,
+                                  double mean_link_nm) {
+  const RelaxRunSettings& s = study.settings;
+  const double F = s.tweezers_force_pN;
+  nlohmann::json j = nlohmann::json::object();
+  const bool minimum = report.minimum == minimizers::Minimum::verified;
+  minimizers::EquilibriumSensitivity ift;
+  if (minimum) ift.prepare(minimizers::EnergyProblem(energy), minimizers::flat(x));
+  const CellGoal goal(energy, CellGoal::Set::shape);
+  for (const SensitivityParameter& p :
+       sensitivity_parameters(s.sensitivities, study.parameters, coarse_grain, mean_link_nm)) {
+    nlohmann::json e = {{"value", p.name == "force" ? F : p.value}};
+    if (minimum) {
+      mesh::Points dg = mesh::Points::Zero(3, x.cols());
+      if (p.name == "force")
+        for (const auto& l : energy.loads()) dg.col(l.vertex) -= l.force / F;
+      else
+        dg = core::parameter_gradient(energy, reference, x,
+                                      *core::model_parameter_from_string(p.name));
+      const auto sol = ift.solve(minimizers::flat(dg));
+      for (const auto& [name, d] : directional_derivatives(goal, minimizers::flat(x), sol.dx))
+        e["d_" + name] = p.chain * d;
+      e["solve_residual"] = sol.residual;
+    }
+    j[p.name] = e;
+  }
+  return j;
+}
+
 void write_outputs(const RelaxOutcome& o, const std::string& out) {
   std::filesystem::create_directories(out);
   const std::string dir = out + "/";
@@ -106,10 +159,15 @@ void write_outputs(const RelaxOutcome& o, const std::string& out) {
 RelaxOutcome relax_network(NetworkInput in, const RelaxStudy& study, bool coarse_grain, bool quiet,
                            std::function<bool()> stop) {
   check_settings(relax_run_settings(), study.settings, "relax.");
+  const auto& names = study.settings.sensitivities;
+  if (std::find(names.begin(), names.end(), "force") != names.end() &&
+      !(study.settings.tweezers_force_pN > 0))
+    throw Error("relax.sensitivities: 'force' needs a tweezers force (--tweezers-force)");
   core::Parameters params = study.parameters;
   RelaxOutcome o{{}, {}, std::move(in.surface), {}, false};
   mesh::Surface& s = o.relaxed;
-  if (coarse_grain) params = params.coarse_grained(mean_link_length(s));
+  const double mean_link = mean_link_length(s);  // of the start: what coarse-graining uses
+  if (coarse_grain) params = params.coarse_grained(mean_link);
   check_input_scale(s.topology, s.x, in.reference, study.mesh, study.reference_mesh, params,
                     coarse_grain, study.units);
   const core::Energy energy(s.topology, params, in.reference, std::move(in.loads));
@@ -123,6 +181,9 @@ RelaxOutcome relax_network(NetworkInput in, const RelaxStudy& study, bool coarse
   o.summary["mesh"] = study.mesh;
   o.summary["stopping"] = study.stopping.to_json();
   o.summary.update(study.units.to_json());
+  if (!names.empty())
+    o.summary["sensitivities"] =
+        sensitivities_json(energy, in.reference, s.x, study, o.report, coarse_grain, mean_link);
   o.self_intersecting = o.summary["self_intersecting"].get<bool>();
   mesh::Points g;
   energy.evaluate(s.x, &g);

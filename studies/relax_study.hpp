@@ -24,6 +24,9 @@ struct RelaxRunSettings {
   int max_iterations = 10000;
   double time_limit_s = std::numeric_limits<double>::infinity();
   int lbfgs_memory = 10;
+  // Parameters whose derivatives of the shape's observables summary.json reports, by the
+  // implicit-function theorem (minimizers/sensitivity.hpp); "force" needs tweezers_force_pN.
+  std::vector<std::string> sensitivities;
 };
 const std::vector<Setting<RelaxRunSettings>>& relax_run_settings();
 

@@ -190,37 +190,6 @@ nlohmann::json write_ramp_outputs(const StretchStudy& study, const std::string& 
 }
 }  // namespace
 
-// The parameters of `names` at the flags' values, each with d theta_network / d theta_flag: the
-// coarse-graining of Parameters::coarse_grained differentiated by central differences (it is
-// linear in every parameter but theta0, whose map is smooth).
-std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::string>& names,
-                                                         const core::Parameters& flags,
-                                                         const StartNetwork& start) {
-  std::vector<SensitivityParameter> out;
-  for (const std::string& name : names) {
-    const auto m = core::model_parameter_from_string(name);
-    if (!m) {
-      out.push_back({name, 0, 1});  // the force
-      continue;
-    }
-    core::Parameters p = flags;
-    const double value = core::value_of(p, *m);
-    double chain = 1;
-    if (start.coarse_grain) {
-      const double h = 1e-6 * std::max(1.0, std::abs(value));
-      auto network_value = [&](double v) {
-        core::Parameters q = flags;
-        core::value_of(q, *m) = v;
-        core::Parameters c = q.coarse_grained(start.mean_link_nm);
-        return core::value_of(c, *m);
-      };
-      chain = (network_value(value + h) - network_value(value - h)) / (2 * h);
-    }
-    out.push_back({name, value, chain});
-  }
-  return out;
-}
-
 StretchResult run_stretch(const StretchStudy& study, const std::string& out, bool resume,
                           bool quiet, const GivenStart* given) {
   const StretchSettings& ss = study.settings;
@@ -240,7 +209,8 @@ StretchResult run_stretch(const StretchStudy& study, const std::string& out, boo
   StudyStart begun = study_start(study.network, study.parameters, study.reference_chosen, given);
   StartNetwork& start = begun.network;
   const core::Parameters& params = begun.parameters;
-  rs.sensitivities = sensitivity_parameters(ss.sensitivities, study.parameters, start);
+  rs.sensitivities = sensitivity_parameters(ss.sensitivities, study.parameters, start.coarse_grain,
+                                            start.mean_link_nm);
   const core::Energy e0(start.surface.topology, params, start.reference);
   if (!e0.evaluate(start.surface.x).feasible)
     throw Error(name + ": the start is outside the energy's domain: " +

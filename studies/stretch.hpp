@@ -59,12 +59,6 @@ struct StretchResult {
   bool interrupted = false;                         // SIGINT or SIGTERM stopped a ramp
 };
 
-// The parameters of `names` (model parameters or "force") at the values of `flags`, each with
-// d theta_network / d theta_flag for `start` (the coarse-graining's chain factor).
-std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::string>& names,
-                                                         const core::Parameters& flags,
-                                                         const StartNetwork& start);
-
 // Runs the ramp for each bending model into `out` (one subdirectory per model when there are
 // two): tweezers.csv, tweezers.json, the checkpoint, snapshots and sections.csv, with
 // experiment.csv when there is an experiment, and for two models bending_comparison.json and

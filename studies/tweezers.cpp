@@ -160,6 +160,37 @@ StepSensitivities sensitivities_at(const core::Energy& energy, const mesh::Point
 
 }  // namespace
 
+// The parameters of `names` at the flags' values, each with d theta_network / d theta_flag: the
+// coarse-graining of Parameters::coarse_grained differentiated by central differences (it is
+// linear in every parameter but theta0, whose map is smooth).
+std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::string>& names,
+                                                         const core::Parameters& flags,
+                                                         bool coarse_grain, double mean_link_nm) {
+  std::vector<SensitivityParameter> out;
+  for (const std::string& name : names) {
+    const auto m = core::model_parameter_from_string(name);
+    if (!m) {
+      out.push_back({name, 0, 1});  // the force
+      continue;
+    }
+    core::Parameters p = flags;
+    const double value = core::value_of(p, *m);
+    double chain = 1;
+    if (coarse_grain) {
+      const double h = 1e-6 * std::max(1.0, std::abs(value));
+      auto network_value = [&](double v) {
+        core::Parameters q = flags;
+        core::value_of(q, *m) = v;
+        core::Parameters c = q.coarse_grained(mean_link_nm);
+        return core::value_of(c, *m);
+      };
+      chain = (network_value(value + h) - network_value(value - h)) / (2 * h);
+    }
+    out.push_back({name, value, chain});
+  }
+  return out;
+}
+
 RampResult tweezers_ramp(const mesh::Surface& start, const mesh::Points& reference,
                          const core::Parameters& params, const RampSettings& rs,
                          const std::string& dir, bool resume, const nlohmann::json& fingerprint) {

@@ -43,6 +43,13 @@ struct SensitivityParameter {
   double chain = 1;
 };
 
+// The parameters of `names` (model parameters or "force") at the values of `flags`, each with
+// d theta_network / d theta_flag: 1, or with `coarse_grain` the derivative of
+// Parameters::coarse_grained(mean_link_nm) by central differences.
+std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::string>& names,
+                                                         const core::Parameters& flags,
+                                                         bool coarse_grain, double mean_link_nm);
+
 struct RampSettings {
   double force_max_pN = 200;
   int steps = 10;                    // load steps after F = 0, evenly spaced

@@ -11,6 +11,7 @@
 
 #include "core/parameter_derivatives.hpp"
 #include "studies/network.hpp"
+#include "studies/relax_study.hpp"
 #include "studies/tweezers.hpp"
 #include "tests/temp_path.hpp"
 
@@ -120,4 +121,35 @@ TEST(Sensitivity, MatchesCentralDifferencesOfWholeRamps) {
       EXPECT_NEAR(ift[k], fd[k], 2e-5 * std::abs(fd[k]) + 1e-12) << w << " observable " << k;
     }
   }
+}
+
+// relax's summary.json: the shape's observables' derivatives against relaxations at theta +- h.
+TEST(Sensitivity, RelaxSummaryMatchesCentralDifferences) {
+  const Net& n = network();
+  auto relaxed = [&](double p_nm, const std::vector<std::string>& which) {
+    studies::RelaxStudy study;
+    study.mesh = "biconcave (test)";
+    study.parameters = n.params;  // the network's own parameters: no coarse-graining here
+    study.parameters.p_nm = p_nm;
+    study.settings.tweezers_force_pN = kForce;
+    study.settings.sensitivities = which;
+    study.stopping.accuracy = 1e-9;
+    studies::NetworkInput in{n.start.surface, n.start.reference,
+                             core::tweezers_loads(n.start.surface.x, kForce)};
+    return studies::relax_network(std::move(in), study, false, true).summary;
+  };
+  const double p = n.params.p_nm, h = 1e-3 * p;
+  const auto base = relaxed(p, {"p", "force"});
+  const auto plus = relaxed(p + h, {}), minus = relaxed(p - h, {});
+  const auto& s = base["sensitivities"]["p"];
+  EXPECT_EQ(s["value"].get<double>(), p);
+  // (The volume, held by Eq. 2, moves by less than the differences resolve.)
+  for (const char* q : {"diameter_um", "thickness_um", "area_nm2"}) {
+    const double fd = (plus[q].get<double>() - minus[q].get<double>()) / (2 * h);
+    const double ift = s[std::string("d_") + q].get<double>();
+    std::printf("relax d%s/dp  IFT %+.8e  FD %+.8e\n", q, ift, fd);
+    // The difference resolves the value to the relaxations' accuracy (1e-9 relative) only.
+    EXPECT_NEAR(ift, fd, 1e-4 * std::abs(fd) + 1e-9 * std::abs(base[q].get<double>()) / h) << q;
+  }
+  EXPECT_TRUE(base["sensitivities"]["force"].contains("d_diameter_um"));
 }
