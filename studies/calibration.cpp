@@ -206,8 +206,10 @@ class RampModel {
       kept_.push_back({theta, r.shapes, r.tangents});
       if (kept_.size() > 4) kept_.erase(kept_.begin());
     }
-    e = fill(theta, r, jacobian);
-    if (ok) history_.push_back(e);
+    if (ok) {
+      e = fill(theta, r, jacobian);  // a step that is not a minimum has no derivatives
+      history_.push_back(e);
+    }
     if (!quiet_) {
       std::string values;
       for (int j = 0; j < parameters(); ++j) {
