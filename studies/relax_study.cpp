@@ -15,14 +15,6 @@
 
 namespace erythro::studies {
 
-namespace {
-std::vector<std::string> sensitivity_names() {
-  std::vector<std::string> names = core::model_parameter_names();
-  names.push_back("force");
-  return names;
-}
-}  // namespace
-
 const std::vector<Setting<RelaxRunSettings>>& relax_run_settings() {
   using S = RelaxRunSettings;
   ERYTHRO_SETTINGS_TABLE(

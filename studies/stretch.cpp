@@ -13,14 +13,6 @@
 
 namespace erythro::studies {
 
-namespace {
-std::vector<std::string> sensitivity_names() {
-  std::vector<std::string> names = core::model_parameter_names();
-  names.push_back("force");
-  return names;
-}
-}  // namespace
-
 const std::vector<Setting<StretchSettings>>& stretch_settings() {
   using S = StretchSettings;
   ERYTHRO_SETTINGS_TABLE(

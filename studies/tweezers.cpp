@@ -163,6 +163,12 @@ StepSensitivities sensitivities_at(const core::Energy& energy, const mesh::Point
 // The parameters of `names` at the flags' values, each with d theta_network / d theta_flag: the
 // coarse-graining of Parameters::coarse_grained differentiated by central differences (it is
 // linear in every parameter but theta0, whose map is smooth).
+std::vector<std::string> sensitivity_names() {
+  std::vector<std::string> names = core::model_parameter_names();
+  names.push_back("force");
+  return names;
+}
+
 std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::string>& names,
                                                          const core::Parameters& flags,
                                                          bool coarse_grain, double mean_link_nm) {

@@ -43,6 +43,10 @@ struct SensitivityParameter {
   double chain = 1;
 };
 
+// What a study's sensitivities may name: the model parameters (core/parameter_derivatives.hpp)
+// and "force", the tweezers load.
+std::vector<std::string> sensitivity_names();
+
 // The parameters of `names` (model parameters or "force") at the values of `flags`, each with
 // d theta_network / d theta_flag: 1, or with `coarse_grain` the derivative of
 // Parameters::coarse_grained(mean_link_nm) by central differences.
