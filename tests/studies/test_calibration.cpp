@@ -108,8 +108,9 @@ TEST(Calibration, RecoversTheParametersOfItsOwnCurve) {
   const auto rm = studies::run_calibration(m, test_support::temp_path("calibration_moved"), true);
   ASSERT_TRUE(rm.converged);
   const double dp = rm.summary["parameters"]["p"]["value"].get<double>() - 10.0;
-  // The shift is O(sd): a uniform one-bar shift of 4 of the 8 residuals moves the fit by at
-  // most 2 sd (Cauchy-Schwarz: |J^+ u| <= |u| sd-scale); and it is not zero.
+  // In the linear model the fit moves by J^+ u, u the residuals' change (1 on the 4 axial
+  // residuals, |u| = 2), and |(J^+ u)_p| <= |u| sqrt(cov_pp) = 2 sd_p (Cauchy-Schwarz in the
+  // Fisher metric); and the move is not zero.
   const double sd = j["parameters"]["p"]["sd"].get<double>();
   EXPECT_GT(std::abs(dp), 1e-3 * sd);
   EXPECT_LT(std::abs(dp), 2.0 * sd + 1e-9);
