@@ -79,6 +79,8 @@ class Energy {
   double link_lmax(int i) const { return lmax_per_link_.empty() ? lmax_ : lmax_per_link_[i]; }
   // The link law for a link of reference length L0 (unscaled by scale_wlc).
   const kernels::AnyLinkLaw& link_law() const { return law_; }
+  // C_q of plaquette t (Eq. 7): stress_free_Cq, or the plaquette's own with Reference::per_link.
+  double plaquette_Cq(int t) const { return Cq_per_triangle_.empty() ? Cq_ : Cq_per_triangle_[t]; }
   // dV/dL and d2V/dL2 of link i at length L (0 < L < link_lmax(i)), scale_wlc applied.
   void link_derivatives(int i, double L, double& tension, double& stiffness) const;
   // Threads used by evaluate() (at most the number of chunks); default: OpenMP's maximum.

@@ -29,6 +29,12 @@ using core::Vec3;
 // The other link laws (core/link_laws.hpp) share its interface: eval() gives V, dV/dL and
 // optionally d2V/dL2 from one set of expressions on [0, max_length()), and the law's two
 // rescalings (force axis, extension axis) return a law of the same kind.
+// A link law's coefficients, in the order its struct lists them (unused entries 0), with
+// tension_gradient(L), the tension's derivatives with respect to them at fixed L: the links' part
+// of the mixed derivatives d(dF/dx)/d theta (core/parameter_derivatives.cpp), which chains them
+// with how the parameters set the coefficients (make_link_law).
+using Coefficients = std::array<double, 5>;
+
 struct Wlc {
   double kBT_over_p;  // pN
   double lmax;        // nm
@@ -59,6 +65,12 @@ struct Wlc {
     double t, s;
     eval(L, t, &s);
     return s;
+  }
+  Coefficients coefficients() const { return {kBT_over_p, lmax}; }
+  // df/d(kBT/p) = f / (kBT/p); f depends on L/Lmax only, so df/dLmax = -V''(L) L / Lmax.
+  Coefficients tension_gradient(double L) const {
+    const double x = L / lmax, omx = 1.0 - x, r = 1.0 / omx;
+    return {0.25 * r * r - 0.25 + x, -kBT_over_p / lmax * (0.5 * r * r * r + 1.0) * x};
   }
   // a f(L): V is linear in kBT/p.
   Wlc force_scaled(double a) const { return {a * kBT_over_p, lmax}; }

@@ -9,6 +9,7 @@
 //   force_scaled(a):      V -> a V           (Parameters::scale_wlc)
 //   extension_scaled(s):  V -> s V(L/s), so f(L) -> f(L/s)   (per-link reference lengths)
 // Units: lengths nm, forces pN, energies pN nm, stiffnesses pN/nm.
+#include <cmath>
 #include <memory>
 #include <variant>
 
@@ -32,6 +33,12 @@ struct Fene {
     return -0.5 * k * lmax * lmax * std::log1p(-x2);  // log1p: accurate at small x
   }
   double max_length() const { return lmax; }
+  Coefficients coefficients() const { return {k, lmax}; }
+  // df/dk = L/(1 - x^2), df/dLmax = -2 k L x^2 / (Lmax (1 - x^2)^2).
+  Coefficients tension_gradient(double L) const {
+    const double x = L / lmax, r = 1.0 / (1.0 - x * x);
+    return {L * r, -2.0 * k * L * x * x * r * r / lmax};
+  }
   Fene force_scaled(double a) const { return {a * k, lmax}; }
   // s V(L/s) = -(k/s)/2 (s Lmax)^2 ln(1 - (L/(s Lmax))^2).
   Fene extension_scaled(double s) const { return {k / s, s * lmax}; }
@@ -69,6 +76,24 @@ struct WlcHardening {
     return V;
   }
   double max_length() const { return wlc.lmax; }
+  Coefficients coefficients() const {
+    return {wlc.kBT_over_p, wlc.lmax, amplitude, x_h, static_cast<double>(n)};
+  }
+  // The WLC's two, then with y = L/Lmax - x_h > 0: d/dLmax of A y^(n-1) is -A (n-1) y^(n-2)
+  // L/Lmax^2; d/dA = y^(n-1); d/dx_h = -A (n-1) y^(n-2); d/dn = A y^(n-1) ln y (n continued to
+  // the reals).
+  Coefficients tension_gradient(double L) const {
+    Coefficients d = wlc.tension_gradient(L);
+    const double y = L / wlc.lmax - x_h;
+    if (y > 0) {
+      const double yn2 = std::pow(y, n - 2), yn1 = yn2 * y;
+      d[1] -= amplitude * (n - 1) * yn2 * L / (wlc.lmax * wlc.lmax);
+      d[2] = yn1;
+      d[3] = -amplitude * (n - 1) * yn2;
+      d[4] = amplitude * yn1 * std::log(y);
+    }
+    return d;
+  }
   WlcHardening force_scaled(double a) const { return {wlc.force_scaled(a), a * amplitude, x_h, n}; }
   WlcHardening extension_scaled(double s) const {
     return {wlc.extension_scaled(s), amplitude, x_h, n};
@@ -89,6 +114,15 @@ struct Tabulated {
     return force_scale * extension_scale * V;
   }
   double max_length() const { return extension_scale * table->max_extension_nm(); }
+  Coefficients coefficients() const { return {force_scale, extension_scale}; }
+  // With u = L / extension_scale: df/dforce_scale = f_table(u), df/dextension_scale =
+  // -force_scale f_table'(u) u / extension_scale.
+  Coefficients tension_gradient(double L) const {
+    const double u = L * inv_extension_scale;
+    double f, df;
+    table->eval(u, f, &df);
+    return {f, -force_scale * df * u * inv_extension_scale};
+  }
   Tabulated force_scaled(double a) const {
     return {table, extension_scale, inv_extension_scale, a * force_scale};
   }
@@ -125,6 +159,12 @@ class AnyLinkLaw {
   }
   double max_length() const {
     return std::visit([](const auto& w) { return w.max_length(); }, v_);
+  }
+  Coefficients coefficients() const {
+    return std::visit([](const auto& w) { return w.coefficients(); }, v_);
+  }
+  Coefficients tension_gradient(double L) const {
+    return std::visit([&](const auto& w) { return w.tension_gradient(L); }, v_);
   }
   AnyLinkLaw force_scaled(double a) const {
     return std::visit([&](const auto& w) { return AnyLinkLaw(w.force_scaled(a)); }, v_);

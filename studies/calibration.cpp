@@ -20,6 +20,16 @@
 
 namespace erythro::studies {
 
+namespace {
+// The model parameters a fit can move: every one but the integer hardening exponent.
+std::vector<std::string> fittable_names() {
+  std::vector<std::string> names;
+  for (const std::string& n : core::model_parameter_names())
+    if (!core::is_integer(*core::model_parameter_from_string(n))) names.push_back(n);
+  return names;
+}
+}  // namespace
+
 const std::vector<Setting<CalibrationSettings>>& calibration_settings() {
   using S = CalibrationSettings;
   ERYTHRO_SETTINGS_TABLE(
@@ -29,7 +39,7 @@ const std::vector<Setting<CalibrationSettings>>& calibration_settings() {
            .member = &S::parameters,
            .unit = "",
            .help = "the model parameters fitted, started at the [parameters] values",
-           .choices = core::model_parameter_names()},
+           .choices = fittable_names()},
           {.key = "lower",
            .member = &S::lower,
            .unit = "flag units",
@@ -163,7 +173,7 @@ class RampModel {
   bool evaluate(const Eigen::VectorXd& theta, bool jacobian, Evaluation& e) {
     const auto t0 = Clock::now();
     core::Parameters user = study_.parameters;
-    for (int j = 0; j < parameters(); ++j) core::value_of(user, which_[j]) = theta[j];
+    for (int j = 0; j < parameters(); ++j) core::set_value(user, which_[j], theta[j]);
     user.reference = reference_;
     try {
       user.validate();

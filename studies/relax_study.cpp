@@ -121,15 +121,12 @@ nlohmann::json sensitivities_json(const core::Energy& energy, const mesh::Points
        sensitivity_parameters(s.sensitivities, study.parameters, coarse_grain, mean_link_nm)) {
     nlohmann::json e = {{"value", p.name == "force" ? F : p.value}};
     if (minimum) {
-      mesh::Points dg = mesh::Points::Zero(3, x.cols());
-      if (p.name == "force")
-        for (const auto& l : energy.loads()) dg.col(l.vertex) -= l.force / F;
-      else
-        dg = core::parameter_gradient(energy, reference, x,
-                                      *core::model_parameter_from_string(p.name));
+      std::vector<core::PointLoad> unit = energy.loads();
+      for (auto& l : unit) l.force /= F;
+      const mesh::Points dg = flag_gradient(energy, reference, x, unit, p);
       const auto sol = ift.solve(minimizers::flat(dg));
       for (const auto& [name, d] : directional_derivatives(goal, minimizers::flat(x), sol.dx))
-        e["d_" + name] = p.chain * d;
+        e["d_" + name] = d;
       e["solve_residual"] = sol.residual;
     }
     j[p.name] = e;

@@ -132,16 +132,10 @@ StepSensitivities sensitivities_at(const core::Energy& energy, const mesh::Point
     Diameters d{nan, nan, nan};
     double residual = nan;
     if (minimum) {
-      mesh::Points dg = mesh::Points::Zero(3, x.cols());
-      if (s.name == "force")
-        for (const auto& l : unit) dg.col(l.vertex) -= l.force;  // d(-f . x)/dx per unit F
-      else
-        dg = core::parameter_gradient(energy, reference, x,
-                                      *core::model_parameter_from_string(s.name));
+      const mesh::Points dg = flag_gradient(energy, reference, x, unit, s);
       const auto sol = ift.solve(minimizers::flat(dg));
-      out.dx.push_back(s.chain * minimizers::points(sol.dx));
-      d = tweezers_diameters_derivative(x, unit, minimizers::points(sol.dx));
-      d = {s.chain * d.axial_um, s.chain * d.transverse_um, s.chain * d.width_um};
+      out.dx.push_back(minimizers::points(sol.dx));
+      d = tweezers_diameters_derivative(x, unit, out.dx.back());
       residual = sol.residual;
     }
     char line[320];
@@ -160,15 +154,25 @@ StepSensitivities sensitivities_at(const core::Energy& energy, const mesh::Point
 
 }  // namespace
 
-// The parameters of `names` at the flags' values, each with d theta_network / d theta_flag: the
-// coarse-graining of Parameters::coarse_grained differentiated by central differences (it is
-// linear in every parameter but theta0, whose map is smooth).
 std::vector<std::string> sensitivity_names() {
   std::vector<std::string> names = core::model_parameter_names();
   names.push_back("force");
   return names;
 }
 
+mesh::Points flag_gradient(const core::Energy& energy, const mesh::Points& reference,
+                           const mesh::Points& x, const std::vector<core::PointLoad>& unit_loads,
+                           const SensitivityParameter& s) {
+  mesh::Points dg = mesh::Points::Zero(3, x.cols());
+  if (s.name == "force")
+    for (const auto& l : unit_loads) dg.col(l.vertex) -= l.force;  // d(-f . x)/dx per unit F
+  for (const auto& [m, factor] : s.chain)
+    dg += factor * core::parameter_gradient(energy, reference, x, m);
+  return dg;
+}
+
+// The chain of the coarse-graining by central differences: it is linear in every parameter but
+// theta0 and L0, whose maps are smooth.
 std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::string>& names,
                                                          const core::Parameters& flags,
                                                          bool coarse_grain, double mean_link_nm) {
@@ -176,23 +180,31 @@ std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::
   for (const std::string& name : names) {
     const auto m = core::model_parameter_from_string(name);
     if (!m) {
-      out.push_back({name, 0, 1});  // the force
+      out.push_back({name, 0, {}});  // the force
       continue;
     }
-    core::Parameters p = flags;
-    const double value = core::value_of(p, *m);
-    double chain = 1;
-    if (coarse_grain) {
-      const double h = 1e-6 * std::max(1.0, std::abs(value));
-      auto network_value = [&](double v) {
-        core::Parameters q = flags;
-        core::value_of(q, *m) = v;
-        core::Parameters c = q.coarse_grained(mean_link_nm);
-        return core::value_of(c, *m);
-      };
-      chain = (network_value(value + h) - network_value(value - h)) / (2 * h);
+    SensitivityParameter s{name, core::value_of(flags, *m), {}};
+    if (!coarse_grain || core::is_integer(*m)) {
+      s.chain.push_back({*m, 1.0});
+      out.push_back(s);
+      continue;
     }
-    out.push_back({name, value, chain});
+    const double h = 1e-6 * std::max(1.0, std::abs(s.value));
+    core::Parameters plus = flags, minus = flags;
+    core::set_value(plus, *m, s.value + h);
+    core::set_value(minus, *m, s.value - h);
+    const core::Parameters a = plus.coarse_grained(mean_link_nm),
+                           b = minus.coarse_grained(mean_link_nm);
+    for (const std::string& other : core::model_parameter_names()) {
+      const auto n = *core::model_parameter_from_string(other);
+      // An unset FENE k is not a coordinate of its own: it follows p, L0 and lmax_ratio.
+      if (n == core::ModelParameter::fene_k && !a.fene_k_pN_per_nm) continue;
+      const double va = core::value_of(a, n), vb = core::value_of(b, n);
+      // A parameter the map leaves alone may still differ by rounding.
+      if (std::abs(va - vb) > 1e-12 * std::max(std::abs(va), std::abs(vb)))
+        s.chain.push_back({n, (va - vb) / (2 * h)});
+    }
+    out.push_back(s);
   }
   return out;
 }

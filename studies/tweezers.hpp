@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/energy.hpp"
+#include "core/parameter_derivatives.hpp"
 #include "mesh/surface.hpp"
 #include "studies/experiment.hpp"
 #include "studies/relax.hpp"
@@ -35,21 +36,30 @@ Diameters tweezers_diameters_derivative(const mesh::Points& x,
                                         const mesh::Points& dx);
 
 // A parameter whose sensitivities the ramp reports (minimizers/sensitivity.hpp): a model
-// parameter (core/parameter_derivatives.hpp) or "force", with its value and d theta / d theta_flag
-// (the coarse-graining's chain factor; 1 on the paper's network) to report per unit of the flag.
+// parameter (core/parameter_derivatives.hpp) or "force", with its value, and the network's
+// parameters it moves with d theta_network / d theta_flag: itself with 1 on the paper's network;
+// with coarse-graining, whatever Parameters::coarse_grained moves (L0 moves p, k_surface,
+// k_volume and theta0 of a network whose L0 is its mean link). Empty for the force.
 struct SensitivityParameter {
   std::string name;
   double value = 0;
-  double chain = 1;
+  std::vector<std::pair<core::ModelParameter, double>> chain;
 };
+
+// d(dF/dx)/d theta_flag at x: the chain's sum of core::parameter_gradient, or for the force
+// minus the unit loads (`unit_loads`, per pN of the total force).
+mesh::Points flag_gradient(const core::Energy& energy, const mesh::Points& reference,
+                           const mesh::Points& x, const std::vector<core::PointLoad>& unit_loads,
+                           const SensitivityParameter& s);
 
 // What a study's sensitivities may name: the model parameters (core/parameter_derivatives.hpp)
 // and "force", the tweezers load.
 std::vector<std::string> sensitivity_names();
 
 // The parameters of `names` (model parameters or "force") at the values of `flags`, each with
-// d theta_network / d theta_flag: 1, or with `coarse_grain` the derivative of
-// Parameters::coarse_grained(mean_link_nm) by central differences.
+// its chain: itself with 1, or with `coarse_grain` the derivatives of
+// Parameters::coarse_grained(mean_link_nm) by central differences (the integer exponent is
+// left alone by it).
 std::vector<SensitivityParameter> sensitivity_parameters(const std::vector<std::string>& names,
                                                          const core::Parameters& flags,
                                                          bool coarse_grain, double mean_link_nm);

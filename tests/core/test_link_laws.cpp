@@ -13,6 +13,8 @@
 #include <fstream>
 #include <numeric>
 #include <random>
+#include <type_traits>
+#include <variant>
 
 #include "base/error.hpp"
 #include "core/energy.hpp"
@@ -222,6 +224,64 @@ TEST(LinkLaws, TensionAndStiffnessAreDerivativesOfTheEnergy) {
     EXPECT_NEAR(st.tension(1.7 * L), w.tension(L), 1e-12 * std::abs(w.tension(L))) << law.name;
     EXPECT_NEAR(st.stiffness(1.7 * L), w.stiffness(L) / 1.7, 1e-12 * std::abs(w.stiffness(L)))
         << law.name;
+  }
+}
+
+namespace {
+// The law of `w`'s kind with coefficient k (in coefficients() order) moved by dc.
+core::kernels::AnyLinkLaw with_coefficient(const core::kernels::AnyLinkLaw& w, int k, double dc) {
+  using namespace core::kernels;
+  Coefficients c = w.coefficients();
+  c[k] += dc;
+  return std::visit(
+      [&](const auto& law) -> AnyLinkLaw {
+        using L = std::decay_t<decltype(law)>;
+        if constexpr (std::is_same_v<L, Wlc>) return Wlc{c[0], c[1]};
+        if constexpr (std::is_same_v<L, Fene>) return Fene{c[0], c[1]};
+        if constexpr (std::is_same_v<L, WlcHardening>)
+          return WlcHardening{Wlc{c[0], c[1]}, c[2], c[3], law.n};
+        if constexpr (std::is_same_v<L, Tabulated>)
+          return Tabulated{law.table, c[1], 1 / c[1], c[0]};
+      },
+      w.variant());
+}
+}  // namespace
+
+// tension_gradient() against central differences of the tension in each coefficient, and the
+// hardening exponent's d/dn = A y^(n-1) ln y against the law's own integers: its added tension
+// at n + 1 is y times that at n.
+TEST(LinkLaws, TensionGradientMatchesDifferencesInTheCoefficients) {
+  for (const Law& law : laws(Parameters{})) {
+    const auto w = core::make_link_law(law.p);
+    const auto c = w.coefficients();
+    double err = 0;
+    for (double frac = 0.05; frac < 0.95; frac += 0.083) {
+      const double L = frac * w.max_length();
+      const auto d = w.tension_gradient(L);
+      for (int k = 0; k < 4; ++k) {
+        if (c[k] == 0) continue;
+        const double h = 1e-6 * std::abs(c[k]);
+        const double fd =
+            (with_coefficient(w, k, h).tension(L) - with_coefficient(w, k, -h).tension(L)) /
+            (2 * h);
+        err = std::max(err, std::abs(fd - d[k]) / (std::abs(d[k]) + 1e-9 / c[k]));
+      }
+      if (law.p.link_law == LinkLaw::wlc_hardening) {
+        const auto& hw = std::get<core::kernels::WlcHardening>(w.variant());
+        auto added = [&](int n) {
+          core::kernels::WlcHardening m = hw;
+          m.n = n;
+          return core::kernels::AnyLinkLaw(m).tension(L) - hw.wlc.tension(L);
+        };
+        const double a = added(hw.n), b = added(hw.n + 1);
+        const double expected = a > 0 ? a * std::log(b / a) : 0.0;
+        EXPECT_NEAR(d[4], expected, 1e-10 * (std::abs(expected) + 1e-12)) << law.name;
+      } else {
+        EXPECT_EQ(d[4], 0.0) << law.name;
+      }
+    }
+    std::printf("[ kernel ] %-24s dV'/dc FD error %.1e (relative)\n", law.name.c_str(), err);
+    EXPECT_LT(err, 1e-6) << law.name;
   }
 }
 

@@ -52,11 +52,7 @@ studies::RampResult ramp(const core::Parameters& p, double force,
   rs.steps = 2;
   rs.relax.tolerances.residual_rms_pN = 1e-10;
   rs.progress = false;
-  for (const auto& w : which) {
-    const auto m = core::model_parameter_from_string(w);
-    core::Parameters q = p;
-    rs.sensitivities.push_back({w, m ? core::value_of(q, *m) : 0.0, 1.0});
-  }
+  rs.sensitivities = studies::sensitivity_parameters(which, p, false, 0);
   std::filesystem::create_directories(dir);
   return studies::tweezers_ramp(network().start.surface, network().start.reference, p, rs, dir);
 }
@@ -82,8 +78,9 @@ std::map<std::string, std::array<double, 4>> read_rows(const std::string& file, 
 
 TEST(Sensitivity, MatchesCentralDifferencesOfWholeRamps) {
   const Net& n = network();
-  const std::vector<std::string> which = {"p",        "k_bend",     "theta0", "k_surface",
-                                          "k_volume", "lmax_ratio", "force"};
+  const std::vector<std::string> which = {
+      "p",         "L0",       "q",          "k_bend",        "theta0",
+      "k_surface", "k_volume", "lmax_ratio", "scale_inplane", "force"};
   const std::string dir = test_support::temp_path("sensitivity_ramp");
   const studies::RampResult base = ramp(n.params, kForce, which, dir);
   ASSERT_TRUE(base.converged);
@@ -98,8 +95,8 @@ TEST(Sensitivity, MatchesCentralDifferencesOfWholeRamps) {
     if (m) {
       const double v = core::value_of(plus, *m);
       h = 1e-3 * std::abs(v);
-      core::value_of(plus, *m) = v + h;
-      core::value_of(minus, *m) = v - h;
+      core::set_value(plus, *m, v + h);
+      core::set_value(minus, *m, v - h);
     } else {
       h = 1e-3 * kForce;
       force_plus += h, force_minus -= h;
@@ -152,4 +149,32 @@ TEST(Sensitivity, RelaxSummaryMatchesCentralDifferences) {
     EXPECT_NEAR(ift, fd, 1e-4 * std::abs(fd) + 1e-9 * std::abs(base[q].get<double>()) / h) << q;
   }
   EXPECT_TRUE(base["sensitivities"]["force"].contains("d_diameter_um"));
+}
+
+// With coarse-graining the network's L0 is its mean link, whatever the flag: the flag's L0
+// reaches the network through p / c, k_surface c^2, k_volume c^3, theta0 and a table's scale
+// (c = mean / L0).
+TEST(Sensitivity, CoarseGrainingChainsL0ToTheNetworksParameters) {
+  core::Parameters flags;
+  flags.theta0_deg = 1;
+  const double mean = 150, L0 = flags.L0_nm, c = mean / L0;
+  const auto s = studies::sensitivity_parameters({"L0", "k_bend", "force"}, flags, true, mean);
+  ASSERT_EQ(s.size(), 3u);
+  std::map<core::ModelParameter, double> chain(s[0].chain.begin(), s[0].chain.end());
+  EXPECT_EQ(chain.count(core::ModelParameter::L0), 0u);
+  EXPECT_NEAR(chain.at(core::ModelParameter::p), flags.p_nm / mean, 1e-8 * flags.p_nm / mean);
+  EXPECT_NEAR(chain.at(core::ModelParameter::k_surface), -2 * flags.k_surface * c * c / L0,
+              1e-6 * flags.k_surface * c * c / L0);
+  EXPECT_NEAR(chain.at(core::ModelParameter::k_volume), -3 * flags.k_volume * c * c * c / L0,
+              1e-6 * flags.k_volume * c * c * c / L0);
+  // theta0' is about c theta0: d theta0'/dL0 about -c theta0 / L0.
+  EXPECT_NEAR(chain.at(core::ModelParameter::theta0), -c * flags.theta0_deg / L0,
+              1e-2 * c * flags.theta0_deg / L0);
+  // A table's axes scale with c (the other laws do not read it).
+  EXPECT_NEAR(chain.at(core::ModelParameter::link_table_scale), -mean / (L0 * L0),
+              1e-8 * mean / (L0 * L0));
+  EXPECT_EQ(chain.size(), 5u);
+  ASSERT_EQ(s[1].chain.size(), 1u);  // k_bend is kept by the coarse-graining
+  EXPECT_NEAR(s[1].chain[0].second, 1.0, 1e-9);
+  EXPECT_TRUE(s[2].chain.empty());  // the force
 }
