@@ -138,9 +138,11 @@ Interpolant interpolant(const std::vector<double>& force, double F) {
 // The force ramp as a function of the fitted parameters.
 class RampModel {
  public:
-  RampModel(const CalibrationStudy& study, const std::string& dir, double force_max, bool quiet)
+  RampModel(const CalibrationStudy& study, const std::string& dir, double force_max, bool quiet,
+            const GivenStart* given)
       : study_(study), dir_(dir), quiet_(quiet) {
-    const StudyStart begun = study_start(study.network, study.parameters, study.reference_chosen);
+    const StudyStart begun =
+        study_start(study.network, study.parameters, study.reference_chosen, given);
     start_ = begun.network;
     reference_ = begun.parameters.reference;
     for (const std::string& name : study.settings.parameters)
@@ -492,10 +494,21 @@ nlohmann::json agreement(const Evaluation& e, const std::vector<TweezersPoint>& 
           {"comparison", points}};
 }
 
+// The fitted curve per load step, with the standard deviations the covariance gives.
+std::vector<CalibratedPoint> fitted_curve(const Evaluation& e, const Eigen::MatrixXd& cov) {
+  std::vector<CalibratedPoint> curve;
+  for (size_t k = 0; k < e.force.size(); ++k) {
+    const Eigen::RowVectorXd ga = e.d_axial.row(k), gt = e.d_transverse.row(k);
+    curve.push_back({e.force[k], e.axial[k], std::sqrt((ga * cov * ga.transpose())(0, 0)),
+                     e.transverse[k], std::sqrt((gt * cov * gt.transpose())(0, 0))});
+  }
+  return curve;
+}
+
 }  // namespace
 
-CalibrationResult run_calibration(const CalibrationStudy& study, const std::string& out,
-                                  bool quiet) {
+CalibrationResult run_calibration(const CalibrationStudy& study, const std::string& out, bool quiet,
+                                  const GivenStart* given) {
   const auto t0 = Clock::now();
   const CalibrationSettings& s = study.settings;
   check_settings(calibration_settings(), s, "calibrate.");
@@ -516,7 +529,7 @@ CalibrationResult run_calibration(const CalibrationStudy& study, const std::stri
   for (const auto& p : heldout) force_max = std::max(force_max, p.force_pN);
   if (!(force_max > 0)) throw Error(s.experiment + ": no point at a positive force");
 
-  RampModel model(study, out + "/ramp", force_max, quiet);
+  RampModel model(study, out + "/ramp", force_max, quiet, given);
   Eigen::VectorXd lo = Eigen::VectorXd::Zero(m),
                   hi = Eigen::VectorXd::Constant(m, std::numeric_limits<double>::infinity());
   for (int j = 0; j < m; ++j) {
@@ -590,7 +603,7 @@ CalibrationResult run_calibration(const CalibrationStudy& study, const std::stri
                       {"ramps", model.ramps()},
                       {"newton_iterations", model.newton_iterations()},
                       {"experiment", s.experiment},
-                      {"network", study.network.describe()},
+                      {"network", given ? given->name : study.network.describe()},
                       {"stopping", study.stopping.to_json()},
                       {"wall_s", since(t0)}};
   if (!heldout.empty()) {
@@ -599,15 +612,13 @@ CalibrationResult run_calibration(const CalibrationStudy& study, const std::stri
   }
   if (!study.scene.empty()) j["scene"] = study.scene;
   write_atomically(out + "/calibration.json", [&](std::ostream& os) { os << j.dump(2) << '\n'; });
-  // The fitted curve with its 95% band (1.96 sd from the covariance), per load step.
+  std::vector<CalibratedPoint> curve = fitted_curve(last, cov);
   write_atomically(out + "/calibration.csv", [&](std::ostream& os) {
     os << "force_pN,axial_um,axial_sd_um,transverse_um,transverse_sd_um\n";
-    for (size_t k = 0; k < last.force.size(); ++k) {
-      const Eigen::RowVectorXd ga = last.d_axial.row(k), gt = last.d_transverse.row(k);
+    for (const CalibratedPoint& p : curve) {
       char line[200];
-      std::snprintf(line, sizeof line, "%.10g,%.10g,%.6g,%.10g,%.6g\n", last.force[k],
-                    last.axial[k], std::sqrt((ga * cov * ga.transpose())(0, 0)), last.transverse[k],
-                    std::sqrt((gt * cov * gt.transpose())(0, 0)));
+      std::snprintf(line, sizeof line, "%.10g,%.10g,%.6g,%.10g,%.6g\n", p.force_pN, p.axial_um,
+                    p.axial_sd_um, p.transverse_um, p.transverse_sd_um);
       os << line;
     }
   });
@@ -618,7 +629,7 @@ CalibrationResult run_calibration(const CalibrationStudy& study, const std::stri
     std::fprintf(stderr, "calibrate: %d ramps, %.1f s; wrote %s/calibration.json\n", model.ramps(),
                  since(t0), out.c_str());
   }
-  return {j, f.converged};
+  return {j, f.converged, std::move(curve)};
 }
 
 }  // namespace erythro::studies

@@ -52,15 +52,23 @@ struct CalibrationStudy {
   nlohmann::json to_json() const;  // the resolved settings (--dry-run); reads the data files
 };
 
+// The fitted model's diameters at a load step, with their standard deviations from the
+// covariance (calibration.csv's row; the 95% band is 1.96 sd).
+struct CalibratedPoint {
+  double force_pN, axial_um, axial_sd_um, transverse_um, transverse_sd_um;
+};
+
 struct CalibrationResult {
   nlohmann::json summary;  // calibration.json
   bool converged = false;  // the fit stopped on its tolerance, every ramp at verified minima
+  std::vector<CalibratedPoint> curve;  // calibration.csv
 };
 
-// Fits into `out`: calibration.json, calibration.csv (the fitted curve and its 95% band per
-// load step), ramp/ (the last ramp's outputs). One progress line per ramp unless `quiet`.
-// Throws erythro::Error for bad settings or data (before any ramp).
+// Fits into `out`: calibration.json, calibration.csv (the fitted curve and its standard
+// deviation per load step), ramp/ (the last ramp's outputs). One progress line per ramp unless
+// `quiet`. Throws erythro::Error for bad settings or data (before any ramp). `given`: the start
+// in memory instead of study.network's (the Python module's Mesh), as for run_stretch.
 CalibrationResult run_calibration(const CalibrationStudy& study, const std::string& out,
-                                  bool quiet = false);
+                                  bool quiet = false, const GivenStart* given = nullptr);
 
 }  // namespace erythro::studies

@@ -27,8 +27,8 @@ from . import _erythro
 Error.__module__ = "erythro"  # as users name it
 
 __all__ = [
-    "Error", "Mesh", "Parameters", "Energy", "energy", "relax", "tweezers_ramp", "deflation",
-    "md", "md_check", "generate", "fig4", "read_mesh", "write_mesh", "parameter_keys",
+    "Error", "Mesh", "Parameters", "Energy", "energy", "relax", "tweezers_ramp", "calibrate",
+    "deflation", "md", "md_check", "generate", "fig4", "read_mesh", "write_mesh", "parameter_keys",
     "paper_network", "sphere_network", "make_network", "tweezers_diameters", "read_experiment",
     "MILLS2004",
 ]
@@ -188,6 +188,48 @@ def tweezers_ramp(mesh=None, parameters=None, *, scene=None, reference_mesh=None
     return _erythro._tweezers_ramp(options, keywords)
 
 
+def calibrate(mesh=None, parameters=None, *, scene=None, reference_mesh=None, level=None,
+              vertices=None, seed=None, shape=None, coarse_grain=None, fit=None, lower=None,
+              upper=None, prior_sd=None, experiment=None, heldout=None, steps=None,
+              max_iterations=None, tolerance=None, method=None, accuracy=None, residual_pN=None,
+              decrement_kBT=None, verify=None, out=None, progress=False, mesh_units=None,
+              scale_to_area_um2=None, skip_scale_check=None, **keywords):
+    """The calibration of `erythro calibrate`: model parameters fitted to optical-tweezers data
+    by weighted least squares over the diameters (Levenberg-Marquardt, Ceres, on the
+    implicit-function Jacobian of each force ramp), with the Laplace covariance and a held-out
+    prediction.
+
+    fit: the model parameters fitted (the [calibrate] key `parameters`, the program's --fit)
+    [["p", "lmax_ratio"]], started at the parameter keywords' values (p=..., lmax_ratio=...;
+    the tweezers preset). lower, upper, prior_sd: one per fitted parameter [positive,
+    unbounded, no priors]. experiment: the tweezers CSV fitted; heldout: one predicted, never
+    fitted. steps [12]: load steps of each ramp, up to the data's largest force.
+    max_iterations [20], tolerance [1e-4], method ["levenberg_marquardt" or "bobyqa"]. The
+    network and `scene` (a calibrate scene, e.g. studies/scenes/calibrate_mills.toml; keywords
+    override its keys) as for tweezers_ramp; stopping as for relax. out: a directory for
+    calibration.json, calibration.csv and ramp/ [a temporary one].
+
+    Returns calibration.json as a dict ("parameters": per fitted one value, sd, start, unit,
+    lower, upper; "correlation", "fisher_relative", "chi2", "converged", "message", "fit",
+    "heldout", "ramps", "wall_s", ...) with "curve" (numpy arrays of calibration.csv: force_pN,
+    axial_um, axial_sd_um, transverse_um, transverse_sd_um). A fit that does not converge is
+    returned with converged False. Ctrl-C raises KeyboardInterrupt.
+    """
+    if isinstance(parameters, (str, list, tuple)):
+        raise Error("parameters: an erythro.Parameters; the parameters fitted are fit=[...]")
+    settings = dict(parameters=fit, lower=lower, upper=upper, prior_sd=prior_sd,
+                    experiment=experiment, heldout=heldout, steps=steps,
+                    max_iterations=max_iterations, tolerance=tolerance, method=method)
+    network = dict(level=level, vertices=vertices, seed=seed, shape=shape,
+                   coarse_grain=coarse_grain)
+    stopping = dict(accuracy=accuracy, residual_pN=residual_pN, decrement_kBT=decrement_kBT,
+                    verify=verify)
+    options = _study_options(mesh, parameters, scene, out, progress,
+                             (mesh_units, scale_to_area_um2, skip_scale_check), network, stopping)
+    options["reference_mesh"] = _mesh_arg(reference_mesh)
+    return _erythro._calibrate(options, settings, keywords)
+
+
 def deflation(mesh=None, parameters=None, *, scene=None, level=None, vertices=None, seed=None,
               coarse_grain=None, k_bend_kBT=None, inplane_scaled_k_bend_kBT=None,
               inplane_scale=None, area_um2=None, final_volume_fraction=None, steps=None,
@@ -232,7 +274,7 @@ def deflation(mesh=None, parameters=None, *, scene=None, level=None, vertices=No
     return _erythro._deflation(options, keywords)
 
 
-def _cgmd_options(mesh, parameters, scene, out, progress, units, network, settings):
+def _study_options(mesh, parameters, scene, out, progress, units, network, settings):
     options = dict(scene=scene, mesh=_mesh_arg(mesh), reference_mesh=None, out=_path_or_none(out),
                    progress=bool(progress), parameters=parameters, **network, **settings)
     options.update(_units(*units))
@@ -268,8 +310,8 @@ def md(mesh=None, parameters=None, *, scene=None, level=None, vertices=None, see
                     checkpoint_every=checkpoint_every, equilibration_steps=equilibration_steps)
     network = dict(level=level, vertices=vertices, seed=seed, shape=shape,
                    coarse_grain=coarse_grain)
-    options = _cgmd_options(mesh, parameters, scene, out, progress,
-                            (mesh_units, scale_to_area_um2, skip_scale_check), network, settings)
+    options = _study_options(mesh, parameters, scene, out, progress,
+                             (mesh_units, scale_to_area_um2, skip_scale_check), network, settings)
     options["resume"] = bool(resume)
     return _erythro._md(options, keywords)
 
@@ -299,8 +341,8 @@ def md_check(mesh=None, parameters=None, *, scene=None, level=None, vertices=Non
                     omega_dt=omega_dt, velocity_seed=velocity_seed, sample_every=sample_every)
     network = dict(level=level, vertices=vertices, seed=seed, shape=shape,
                    coarse_grain=coarse_grain)
-    options = _cgmd_options(mesh, parameters, scene, out, progress,
-                            (mesh_units, scale_to_area_um2, skip_scale_check), network, settings)
+    options = _study_options(mesh, parameters, scene, out, progress,
+                             (mesh_units, scale_to_area_um2, skip_scale_check), network, settings)
     return _erythro._md_check(options, keywords)
 
 

@@ -1,7 +1,8 @@
 // The solvers and studies: erythro.relax (studies::relax, as `erythro relax`), the tweezers
-// ramp (studies::tweezers_ramp, as `erythro stretch`) and the deflation study
-// (studies::run_deflation, as `erythro deflate`). Each releases the GIL while it runs and turns
-// Ctrl-C into KeyboardInterrupt.
+// ramp (studies::tweezers_ramp, as `erythro stretch`), the calibration (studies::run_calibration,
+// as `erythro calibrate`), the deflation study (studies::run_deflation, as `erythro deflate`),
+// CGMD, fig4 and the generator. Each releases the GIL while it runs and turns Ctrl-C into
+// KeyboardInterrupt.
 #include <pybind11/stl.h>
 
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "convert.hpp"
 #include "inputs.hpp"
 #include "mesh/io.hpp"
+#include "studies/calibration.hpp"
 #include "studies/deflation.hpp"
 #include "studies/experiment.hpp"
 #include "studies/fig4.hpp"
@@ -145,9 +147,11 @@ void apply_keywords(const std::vector<studies::Setting<S>>& table, const py::dic
               s.*m = v.cast<T>();
             }
           } catch (const py::cast_error&) {
-            throw Error(name + ": expected " +
-                        (std::is_same_v<T, std::string> ? "a string" : "a number or list") +
-                        ", got " + std::string(py::str(v)));
+            const char* expected = std::is_same_v<T, std::string> ? "a string"
+                                   : std::is_same_v<T, std::vector<std::string>>
+                                       ? "a list of names"
+                                       : "a number or list";
+            throw Error(name + ": expected " + expected + ", got " + std::string(py::str(v)));
           }
         },
         e.member);
@@ -204,18 +208,26 @@ py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::
   return out;
 }
 
-py::dict curve_arrays(const std::vector<studies::TweezersPoint>& curve) {
-  const auto n = static_cast<py::ssize_t>(curve.size());
-  py::array_t<double> F(n), a(n), ae(n), t(n), te(n);
-  for (py::ssize_t i = 0; i < n; ++i) {
-    const auto& p = curve[i];
-    F.mutable_at(i) = p.force_pN, a.mutable_at(i) = p.axial_um, ae.mutable_at(i) = p.axial_err_um;
-    t.mutable_at(i) = p.transverse_um, te.mutable_at(i) = p.transverse_err_um;
-  }
+// Columns of rows as numpy arrays, by name.
+template <class Row>
+py::dict columns(const std::vector<Row>& rows,
+                 std::initializer_list<std::pair<const char*, double Row::*>> members) {
   py::dict d;
-  d["force_pN"] = F, d["axial_um"] = a, d["axial_err_um"] = ae;
-  d["transverse_um"] = t, d["transverse_err_um"] = te;
+  for (const auto& [name, m] : members) {
+    py::array_t<double> a(static_cast<py::ssize_t>(rows.size()));
+    for (size_t i = 0; i < rows.size(); ++i) a.mutable_at(i) = rows[i].*m;
+    d[name] = a;
+  }
   return d;
+}
+
+py::dict curve_arrays(const std::vector<studies::TweezersPoint>& curve) {
+  using P = studies::TweezersPoint;
+  return columns(curve, {{"force_pN", &P::force_pN},
+                         {"axial_um", &P::axial_um},
+                         {"axial_err_um", &P::axial_err_um},
+                         {"transverse_um", &P::transverse_um},
+                         {"transverse_err_um", &P::transverse_err_um}});
 }
 
 py::dict tweezers_study(const py::dict& options, const py::dict& kw) {
@@ -347,19 +359,21 @@ py::dict fig4_study(const py::dict& options, const py::dict& kw) {
   return out;
 }
 
-// A CGMD study (md or md-check) of the keywords: its [md] (or [md_check]) settings over the
-// scene's, the parameters (the tweezers set), the network; returns the start for run_*.
+// A study on a start network (md, md-check, calibrate) of the keywords: its settings (the
+// keywords in `settings` over the scene's table `key`), the parameters (the tweezers set), its
+// stopping rule if it has one, the network; returns the start for run_*.
 template <class Study, class S>
-Start cgmd_study(const py::dict& options, const py::dict& kw,
-                 const std::vector<studies::Setting<S>>& table, const char* study_name,
-                 const char* key, Study& study) {
+Start network_study(const py::dict& options, const py::dict& settings, const py::dict& kw,
+                    const std::vector<studies::Setting<S>>& table, const char* study_name,
+                    const char* key, Study& study) {
   const studies::Scene scene = read_scene(options, study_name);
-  study.settings = study_settings(table, scene, key, options);
+  study.settings = study_settings(table, scene, key, settings);
   study.settings.plot = false;  // figures are the caller's
   const ParameterOverrides given = merge_overrides(options["parameters"], kw);
   study.parameters = resolve_parameters(scene, given, "tweezers");
   study.reference_chosen =
       given.count("reference") || scene.string("parameters.reference").has_value();
+  if constexpr (requires { study.stopping; }) study.stopping = stopping(options, scene, key);
   study.scene = scene.path();
   Start start = start_network(options, scene, study.network, study.parameters.L0_nm);
   study.network = start.spec;
@@ -389,7 +403,7 @@ py::dict sample_arrays(const std::vector<studies::MdSample>& samples, bool loade
 // erythro.md: studies::run_md_study, as `erythro md`.
 py::dict md_study(const py::dict& options, const py::dict& kw) {
   studies::MdStudy study;
-  Start start = cgmd_study(options, kw, studies::md_settings(), "md", "md", study);
+  Start start = network_study(options, options, kw, studies::md_settings(), "md", "md", study);
   const studies::GivenStart in_memory{start.network, start.source};
   const OutputDir dir(optional_option<std::string>(options, "out"));
   const studies::MdStudyResult r = run_study("erythro.md", [&] {
@@ -409,14 +423,37 @@ py::dict md_study(const py::dict& options, const py::dict& kw) {
 // erythro.md_check: studies::run_md_check, as `erythro md-check`.
 py::dict md_check_study(const py::dict& options, const py::dict& kw) {
   studies::MdCheckStudy study;
-  Start start =
-      cgmd_study(options, kw, studies::md_check_settings(), "md-check", "md_check", study);
+  Start start = network_study(options, options, kw, studies::md_check_settings(), "md-check",
+                              "md_check", study);
   const studies::GivenStart in_memory{start.network, start.source};
   const OutputDir dir(optional_option<std::string>(options, "out"));
   return to_python(run_study("erythro.md_check", [&] {
     return studies::run_md_check(study, dir.path(), !option<bool>(options, "progress"),
                                  start.from_file_or_mesh ? &in_memory : nullptr);
   }));
+}
+
+// erythro.calibrate: studies::run_calibration, as `erythro calibrate`. `settings` holds the
+// [calibrate] keywords apart from `options`: its key `parameters` (what is fitted, Python's
+// `fit`) would collide with the argument parameters=erythro.Parameters.
+py::dict calibration_study(const py::dict& options, const py::dict& settings, const py::dict& kw) {
+  studies::CalibrationStudy study;
+  Start start = network_study(options, settings, kw, studies::calibration_settings(), "calibrate",
+                              "calibrate", study);
+  const studies::GivenStart in_memory{start.network, start.source};
+  const OutputDir dir(optional_option<std::string>(options, "out"));
+  const studies::CalibrationResult r = run_study("erythro.calibrate", [&] {
+    return studies::run_calibration(study, dir.path(), !option<bool>(options, "progress"),
+                                    start.from_file_or_mesh ? &in_memory : nullptr);
+  });
+  using P = studies::CalibratedPoint;
+  py::dict out = to_python(r.summary);
+  out["curve"] = columns(r.curve, {{"force_pN", &P::force_pN},
+                                   {"axial_um", &P::axial_um},
+                                   {"axial_sd_um", &P::axial_sd_um},
+                                   {"transverse_um", &P::transverse_um},
+                                   {"transverse_sd_um", &P::transverse_sd_um}});
+  return out;
 }
 
 py::list read_experiment(const std::string& path) {
@@ -435,6 +472,8 @@ py::list read_experiment(const std::string& path) {
 void bind_studies(py::module_& m) {
   m.def("_relax", &relax_study, py::arg("mesh"), py::arg("options"), py::arg("parameters"));
   m.def("_tweezers_ramp", &tweezers_study, py::arg("options"), py::arg("parameters"));
+  m.def("_calibrate", &calibration_study, py::arg("options"), py::arg("settings"),
+        py::arg("parameters"));
   m.def("_deflation", &deflation_study, py::arg("options"), py::arg("parameters"));
   m.def("_generate", &generate_study, py::arg("options"), py::arg("settings"));
   m.def("_fig4", &fig4_study, py::arg("options"), py::arg("parameters"));
