@@ -88,8 +88,8 @@ def test_calibrate_refuses_bad_keys_before_any_ramp(truth):
         erythro.calibrate(tolerence=1e-3, **small)
     with pytest.raises(erythro.Error, match="tolerance must be positive, not 0"):
         erythro.calibrate(tolerance=0, **small)
-    with pytest.raises(erythro.Error, match="parameters: unknown value 'q'"):
-        erythro.calibrate(fit=["p", "q"], **small)
+    with pytest.raises(erythro.Error, match="parameters: unknown value 'persistence'"):
+        erythro.calibrate(fit=["p", "persistence"], **small)
     with pytest.raises(erythro.Error, match="parameters: expected a list of names, got p"):
         erythro.calibrate(fit="p", **small)
     with pytest.raises(erythro.Error, match="calibrate.lower: 1 values for 2 parameters"):
