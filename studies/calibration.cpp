@@ -334,18 +334,33 @@ struct Residuals {
   }
 };
 
-// Ceres' view of the ramps: one residual block over all fitted parameters.
+// Ceres' view of the ramps: one residual block over all fitted parameters, in coordinates u:
+// u = ln theta for a parameter bounded below by 0 or more (its steps are then relative, as the
+// parameters' effects are: a p of 7.5 or 40 nm, a ratio of 1.5 or 3), u = theta otherwise.
 class RampCost : public ceres::CostFunction {
  public:
-  RampCost(RampModel& model, const Residuals& residuals, Evaluation& last)
-      : model_(model), residuals_(residuals), last_(last) {
+  RampCost(RampModel& model, const Residuals& residuals, Evaluation& last,
+           std::vector<bool> logarithmic)
+      : model_(model), residuals_(residuals), last_(last), log_(std::move(logarithmic)) {
     set_num_residuals(residuals.count());
     mutable_parameter_block_sizes()->push_back(model.parameters());
+  }
+  Eigen::VectorXd theta_of(const Eigen::VectorXd& u) const {
+    Eigen::VectorXd t = u;
+    for (int j = 0; j < t.size(); ++j)
+      if (log_[j]) t[j] = std::exp(u[j]);
+    return t;
+  }
+  Eigen::VectorXd coordinates_of(const Eigen::VectorXd& theta) const {
+    Eigen::VectorXd u = theta;
+    for (int j = 0; j < u.size(); ++j)
+      if (log_[j]) u[j] = std::log(theta[j]);
+    return u;
   }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const int m = model_.parameters();
-    const Eigen::VectorXd theta = Eigen::Map<const Eigen::VectorXd>(parameters[0], m);
+    const Eigen::VectorXd theta = theta_of(Eigen::Map<const Eigen::VectorXd>(parameters[0], m));
     const bool want_j = jacobians && jacobians[0];
     // Ceres asks for the residuals at a trial point, then, if it is accepted, for the Jacobian
     // there: every ramp computes both (the IFT costs one factorization per step), so the second
@@ -363,9 +378,12 @@ class RampCost : public ceres::CostFunction {
     Eigen::MatrixXd J;
     residuals_(last_, r, want_j ? &J : nullptr);
     Eigen::Map<Eigen::VectorXd>(residuals, r.size()) = r;
-    if (want_j)
+    if (want_j) {
+      for (int j = 0; j < m; ++j)
+        if (log_[j]) J.col(j) *= theta[j];  // d theta / d ln theta
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
           jacobians[0], J.rows(), m) = J;
+    }
     return true;
   }
 
@@ -373,6 +391,7 @@ class RampCost : public ceres::CostFunction {
   RampModel& model_;
   const Residuals& residuals_;
   Evaluation& last_;
+  std::vector<bool> log_;
 };
 
 struct Fit {
@@ -387,11 +406,17 @@ Fit fit_levenberg_marquardt(RampModel& model, const Residuals& residuals,
                             const Eigen::VectorXd& hi, Evaluation& last, bool quiet) {
   Fit f;
   f.theta = model.start_values();
+  std::vector<bool> logarithmic;
+  for (int j = 0; j < f.theta.size(); ++j) logarithmic.push_back(lo[j] >= 0 && f.theta[j] > 0);
+  auto* cost = new RampCost(model, residuals, last, logarithmic);
+  Eigen::VectorXd u = cost->coordinates_of(f.theta);
   ceres::Problem problem;
-  problem.AddResidualBlock(new RampCost(model, residuals, last), nullptr, f.theta.data());
-  for (int j = 0; j < f.theta.size(); ++j) {
-    if (std::isfinite(lo[j])) problem.SetParameterLowerBound(f.theta.data(), j, lo[j]);
-    if (std::isfinite(hi[j])) problem.SetParameterUpperBound(f.theta.data(), j, hi[j]);
+  problem.AddResidualBlock(cost, nullptr, u.data());
+  for (int j = 0; j < u.size(); ++j) {
+    const double l = logarithmic[j] ? std::log(lo[j]) : lo[j];  // ln 0 = -inf: no bound
+    const double h = logarithmic[j] ? std::log(hi[j]) : hi[j];
+    if (std::isfinite(l)) problem.SetParameterLowerBound(u.data(), j, l);
+    if (std::isfinite(h)) problem.SetParameterUpperBound(u.data(), j, h);
   }
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
@@ -406,6 +431,7 @@ Fit fit_levenberg_marquardt(RampModel& model, const Residuals& residuals,
   o.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);
+  f.theta = cost->theta_of(u);
   f.converged = summary.termination_type == ceres::CONVERGENCE;
   f.message = summary.message;
   f.iterations = static_cast<int>(summary.iterations.size()) - 1;

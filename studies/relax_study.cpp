@@ -109,7 +109,8 @@ RelaxSettings relax_settings(const RelaxStudy& study, bool quiet) {
 nlohmann::json sensitivities_json(const core::Energy& energy, const mesh::Points& reference,
                                   const mesh::Points& x, const RelaxStudy& study,
                                   const minimizers::Report& report, bool coarse_grain,
-                                  double mean_link_nm) {
+                                  double mean_link_nm,
+                                  std::vector<std::pair<std::string, mesh::Points>>& tangents) {
   const RelaxRunSettings& s = study.settings;
   const double F = s.tweezers_force_pN;
   nlohmann::json j = nlohmann::json::object();
@@ -125,6 +126,7 @@ nlohmann::json sensitivities_json(const core::Energy& energy, const mesh::Points
       for (auto& l : unit) l.force /= F;
       const mesh::Points dg = flag_gradient(energy, reference, x, unit, p);
       const auto sol = ift.solve(minimizers::flat(dg));
+      tangents.push_back({p.name, minimizers::points(sol.dx)});
       for (const auto& [name, d] : directional_derivatives(goal, minimizers::flat(x), sol.dx))
         e["d_" + name] = d;
       e["solve_residual"] = sol.residual;
@@ -138,8 +140,11 @@ void write_outputs(const RelaxOutcome& o, const std::string& out) {
   std::filesystem::create_directories(out);
   const std::string dir = out + "/";
   mesh::write_ply(dir + "relaxed.ply", o.relaxed);
-  mesh::write_vtp(dir + "relaxed.vtp", o.relaxed,
-                  {{"force_pN", 3, {o.force.data(), o.force.data() + o.force.size()}}});
+  std::vector<mesh::Field> fields = {
+      {"force_pN", 3, {o.force.data(), o.force.data() + o.force.size()}}};
+  for (const auto& [name, dx] : o.tangents)
+    fields.push_back({"dx_d" + name, 3, {dx.data(), dx.data() + dx.size()}});
+  mesh::write_vtp(dir + "relaxed.vtp", o.relaxed, fields);
   write_atomically(dir + "summary.json",
                    [&](std::ostream& os) { os << o.summary.dump(2) << '\n'; });
 }
@@ -171,8 +176,8 @@ RelaxOutcome relax_network(NetworkInput in, const RelaxStudy& study, bool coarse
   o.summary["stopping"] = study.stopping.to_json();
   o.summary.update(study.units.to_json());
   if (!names.empty())
-    o.summary["sensitivities"] =
-        sensitivities_json(energy, in.reference, s.x, study, o.report, coarse_grain, mean_link);
+    o.summary["sensitivities"] = sensitivities_json(energy, in.reference, s.x, study, o.report,
+                                                    coarse_grain, mean_link, o.tangents);
   o.self_intersecting = o.summary["self_intersecting"].get<bool>();
   mesh::Points g;
   energy.evaluate(s.x, &g);

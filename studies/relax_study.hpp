@@ -45,6 +45,9 @@ struct RelaxOutcome {
   mesh::Surface relaxed;
   mesh::Points force;  // -gradient at the end, pN per vertex (relaxed.vtp's force_pN)
   bool self_intersecting = false;
+  // dx/d theta of every junction per unit of each sensitivity's flag, at a verified minimum
+  // (relaxed.vtp's dx_d<name>, nm per unit).
+  std::vector<std::pair<std::string, mesh::Points>> tangents;
 };
 
 // Relaxes study.mesh and writes out/relaxed.ply, relaxed.vtp (with the force per vertex) and

@@ -133,7 +133,11 @@ TEST(Sensitivity, RelaxSummaryMatchesCentralDifferences) {
     study.stopping.accuracy = 1e-9;
     studies::NetworkInput in{n.start.surface, n.start.reference,
                              core::tweezers_loads(n.start.surface.x, kForce)};
-    return studies::relax_network(std::move(in), study, false, true).summary;
+    const studies::RelaxOutcome o = studies::relax_network(std::move(in), study, false, true);
+    // relaxed.vtp's dx_d<name>: one tangent per parameter, every junction.
+    EXPECT_EQ(o.tangents.size(), which.size());
+    for (const auto& [name, dx] : o.tangents) EXPECT_EQ(dx.cols(), o.relaxed.x.cols()) << name;
+    return o.summary;
   };
   const double p = n.params.p_nm, h = 1e-3 * p;
   const auto base = relaxed(p, {"p", "force"});
