@@ -30,9 +30,10 @@ using core::Vec3;
 // optionally d2V/dL2 from one set of expressions on [0, max_length()), and the law's two
 // rescalings (force axis, extension axis) return a law of the same kind.
 // A link law's coefficients, in the order its struct lists them (unused entries 0), with
-// tension_gradient(L), the tension's derivatives with respect to them at fixed L: the links' part
-// of the mixed derivatives d(dF/dx)/d theta (core/parameter_derivatives.cpp), which chains them
-// with how the parameters set the coefficients (make_link_law).
+// tension_gradient(L) and energy_gradient(L), the tension's and the energy's derivatives with
+// respect to them at fixed L: the links' part of the parameter derivatives
+// (core/parameter_derivatives.cpp), which chains them with how the parameters set the
+// coefficients (make_link_law).
 using Coefficients = std::array<double, 5>;
 
 struct Wlc {
@@ -71,6 +72,12 @@ struct Wlc {
   Coefficients tension_gradient(double L) const {
     const double x = L / lmax, omx = 1.0 - x, r = 1.0 / omx;
     return {0.25 * r * r - 0.25 + x, -kBT_over_p / lmax * (0.5 * r * r * r + 1.0) * x};
+  }
+  // dV/dc: V = (kBT/p) Lmax phi(L/Lmax), so dV/d(kBT/p) = V/(kBT/p) and dV/dLmax = (V - f L)/Lmax.
+  Coefficients energy_gradient(double L) const {
+    double f1;
+    const double V1 = Wlc{1.0, lmax}.eval(L, f1);  // per unit kBT/p (which may be 0)
+    return {V1, kBT_over_p * (V1 - f1 * L) / lmax};
   }
   // a f(L): V is linear in kBT/p.
   Wlc force_scaled(double a) const { return {a * kBT_over_p, lmax}; }

@@ -39,6 +39,12 @@ struct Fene {
     const double x = L / lmax, r = 1.0 / (1.0 - x * x);
     return {L * r, -2.0 * k * L * x * x * r * r / lmax};
   }
+  // V = k Lmax^2 psi(L/Lmax): dV/dk = V/k, dV/dLmax = (2 V - f L)/Lmax.
+  Coefficients energy_gradient(double L) const {
+    double f1;
+    const double V1 = Fene{1.0, lmax}.eval(L, f1);  // per unit k (which may be 0)
+    return {V1, k * (2.0 * V1 - f1 * L) / lmax};
+  }
   Fene force_scaled(double a) const { return {a * k, lmax}; }
   // s V(L/s) = -(k/s)/2 (s Lmax)^2 ln(1 - (L/(s Lmax))^2).
   Fene extension_scaled(double s) const { return {k / s, s * lmax}; }
@@ -94,6 +100,20 @@ struct WlcHardening {
     }
     return d;
   }
+  // The added A Lmax y^n/n: d/dLmax = A y^n/n - A y^(n-1) L/Lmax, d/dA = Lmax y^n/n,
+  // d/dx_h = -A Lmax y^(n-1), d/dn = A Lmax y^n (ln y / n - 1/n^2).
+  Coefficients energy_gradient(double L) const {
+    Coefficients d = wlc.energy_gradient(L);
+    const double y = L / wlc.lmax - x_h;
+    if (y > 0) {
+      const double yn1 = std::pow(y, n - 1), yn = yn1 * y;
+      d[1] += amplitude * (yn / n - yn1 * L / wlc.lmax);
+      d[2] = wlc.lmax * yn / n;
+      d[3] = -amplitude * wlc.lmax * yn1;
+      d[4] = amplitude * wlc.lmax * yn * (std::log(y) / n - 1.0 / (double(n) * n));
+    }
+    return d;
+  }
   WlcHardening force_scaled(double a) const { return {wlc.force_scaled(a), a * amplitude, x_h, n}; }
   WlcHardening extension_scaled(double s) const {
     return {wlc.extension_scaled(s), amplitude, x_h, n};
@@ -122,6 +142,12 @@ struct Tabulated {
     double f, df;
     table->eval(u, f, &df);
     return {f, -force_scale * df * u * inv_extension_scale};
+  }
+  // V = F E V_table(L/E): dV/dF = V/F, dV/dE = (V - f L)/E.
+  Coefficients energy_gradient(double L) const {
+    double f1;  // per unit force_scale (which may be 0)
+    const double V1 = Tabulated{table, extension_scale, inv_extension_scale, 1.0}.eval(L, f1);
+    return {V1, force_scale * (V1 - f1 * L) * inv_extension_scale};
   }
   Tabulated force_scaled(double a) const {
     return {table, extension_scale, inv_extension_scale, a * force_scale};
@@ -165,6 +191,9 @@ class AnyLinkLaw {
   }
   Coefficients tension_gradient(double L) const {
     return std::visit([&](const auto& w) { return w.tension_gradient(L); }, v_);
+  }
+  Coefficients energy_gradient(double L) const {
+    return std::visit([&](const auto& w) { return w.energy_gradient(L); }, v_);
   }
   AnyLinkLaw force_scaled(double a) const {
     return std::visit([&](const auto& w) { return AnyLinkLaw(w.force_scaled(a)); }, v_);

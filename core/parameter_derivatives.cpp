@@ -119,11 +119,25 @@ double dot(const kernels::Coefficients& a, const kernels::Coefficients& b) {
   return s;
 }
 
-// The gradient at x of the one term `t`, with the energy's parameters changed by `change` and
-// its desired area and volume kept: the term's own kernels, through an Energy.
+// d E_t/d theta and d g_t/d theta of one part of the derivative.
+struct Part {
+  double value = 0;
+  mesh::Points g;
+};
+Part zero_part(const mesh::Points& x) {
+  return {0, mesh::Points::Zero(3, x.cols())};
+}
+Part operator*(double a, Part p) {
+  p.value *= a;
+  p.g *= a;
+  return p;
+}
+
+// The value and gradient at x of the one term `t`, with the energy's parameters changed by
+// `change` and its desired area and volume kept: the term's own kernels, through an Energy.
 template <class Change>
-mesh::Points term_gradient(const Energy& energy, const mesh::Points& reference,
-                           const mesh::Points& x, Term t, Change&& change) {
+Part term_at(const Energy& energy, const mesh::Points& reference, const mesh::Points& x, Term t,
+             Change&& change) {
   Parameters q = energy.parameters();
   q.scale_wlc = t == Term::wlc ? q.scale_wlc : 0;
   q.scale_plaquette = t == Term::plaquette ? q.scale_plaquette : 0;
@@ -134,23 +148,25 @@ mesh::Points term_gradient(const Energy& energy, const mesh::Points& reference,
   q.volume_desired_nm3 = energy.volume_desired();
   change(q);
   const Energy part(energy.topology(), q, reference);
-  mesh::Points g;
-  if (!part.evaluate(x, &g).feasible)
+  Part out;
+  const EnergyTerms e = part.evaluate(x, &out.g);
+  if (!e.feasible)
     throw Error("parameter derivative: the state is outside the energy's domain: " +
                 describe_infeasibility(part, x));
-  return g;
+  out.value = e[t];
+  return out;
 }
 
-// The links: dV'_i/dtheta = (dV'/dc)(L_i) . dc_i/dtheta along each link, c_i the coefficients of
-// link i's law (scale_wlc applied; with per-link references, the law stretched by L0_i / L0 as
-// the Energy does).
-mesh::Points link_part(const Energy& energy, const mesh::Points& reference, const mesh::Points& x,
-                       ModelParameter m, const Dependence& d) {
+// The links: dV_i/dtheta = (dV/dc)(L_i) . dc_i/dtheta and dV'_i/dtheta = (dV'/dc)(L_i) .
+// dc_i/dtheta along each link, c_i the coefficients of link i's law (scale_wlc applied; with
+// per-link references, the law stretched by L0_i / L0 as the Energy does).
+Part link_part(const Energy& energy, const mesh::Points& reference, const mesh::Points& x,
+               ModelParameter m, const Dependence& d) {
   const Parameters& p = energy.parameters();
-  mesh::Points g = mesh::Points::Zero(3, x.cols());
+  Part out = zero_part(x);
   bool moves = d.L0 != 0 || d.scale_wlc != 0;
   for (double c : d.law) moves = moves || c != 0;
-  if (!moves) return g;
+  if (!moves) return out;
   const bool per_link = p.reference == Reference::per_link;
   const auto& links = energy.topology().links();
   auto law_of = [&](const kernels::AnyLinkLaw& law, const Parameters& q, int i) {
@@ -182,19 +198,20 @@ mesh::Points link_part(const Energy& energy, const mesh::Points& reference, cons
     if (!(L < li.max_length()))
       throw Error("parameter derivative: the state is outside the energy's domain: " +
                   describe_infeasibility(energy, x));
+    out.value += dot(li.energy_gradient(L), dc);
     // The link's gradient at xa is V'(L) r / L.
     const Eigen::Vector3d gi = (dot(li.tension_gradient(L), dc) / L) * r;
-    g.col(links[i][0]) += gi;
-    g.col(links[i][1]) -= gi;
+    out.g.col(links[i][0]) += gi;
+    out.g.col(links[i][1]) -= gi;
   }
-  return g;
+  return out;
 }
 
 // The plaquettes (Eq. 7) for theta other than q: their scale's rate, and C_q's relative rate
 // d ln V'(L0)/dtheta (the law's coefficients and L0) plus, with the global reference,
-// (1 + 2q) d ln L0/dtheta; times the plaquette gradient per unit scale.
-mesh::Points plaquette_part(const Energy& energy, const mesh::Points& reference,
-                            const mesh::Points& x, const Dependence& d) {
+// (1 + 2q) d ln L0/dtheta; times the plaquette term per unit scale.
+Part plaquette_part(const Energy& energy, const mesh::Points& reference, const mesh::Points& x,
+                    const Dependence& d) {
   const Parameters& p = energy.parameters();
   const kernels::AnyLinkLaw law = make_link_law(p);
   double tension, stiffness;
@@ -202,17 +219,19 @@ mesh::Points plaquette_part(const Energy& energy, const mesh::Points& reference,
   double dlnC = (dot(law.tension_gradient(p.L0_nm), d.law) + stiffness * d.L0) / tension;
   if (p.reference == Reference::global) dlnC += (1 + 2 * p.q) * d.L0 / p.L0_nm;
   const double factor = d.scale_plaquette + p.scale_plaquette * dlnC;
-  if (factor == 0) return mesh::Points::Zero(3, x.cols());
-  return factor * term_gradient(energy, reference, x, Term::plaquette,
-                                [](Parameters& q) { q.scale_plaquette = 1; });
+  if (factor == 0) return zero_part(x);
+  return factor * term_at(energy, reference, x, Term::plaquette,
+                          [](Parameters& q) { q.scale_plaquette = 1; });
 }
 
-// q: dg_alpha/dq = ln(A0_alpha / A_alpha) g_alpha per plaquette, A0_alpha its reference area
-// (the equilateral sqrt(3)/4 L0^2 with the global reference).
-mesh::Points q_part(const Energy& energy, const mesh::Points& reference, const mesh::Points& x) {
+// q: C_alpha / A_alpha^q with C_alpha proportional to A0_alpha^q / q, so per plaquette
+// dE_alpha/dq = E_alpha (ln(A0_alpha / A_alpha) - 1/q) and dg_alpha/dq = ln(A0_alpha / A_alpha)
+// g_alpha, A0_alpha its reference area (the equilateral sqrt(3)/4 L0^2 with the global
+// reference).
+Part q_part(const Energy& energy, const mesh::Points& reference, const mesh::Points& x) {
   const Parameters& p = energy.parameters();
   const auto& triangles = energy.topology().triangles();
-  mesh::Points g = mesh::Points::Zero(3, x.cols());
+  Part out = zero_part(x);
   for (int t = 0; t < static_cast<int>(triangles.size()); ++t) {
     const auto& f = triangles[t];
     auto area_of = [&](const mesh::Points& y, Eigen::Vector3d* n) {
@@ -228,36 +247,41 @@ mesh::Points q_part(const Energy& energy, const mesh::Points& reference, const m
                   describe_infeasibility(energy, x));
     const double A0 = p.reference == Reference::per_link ? area_of(reference, nullptr)
                                                          : std::sqrt(3.0) / 4 * p.L0_nm * p.L0_nm;
-    const double dEdA =
-        p.scale_plaquette * kernels::plaquette_dE_dA(energy.plaquette_Cq(t), p.q, 1 / A);
-    const double w = dEdA * std::log(A0 / A);
+    const double C = energy.plaquette_Cq(t), ln = std::log(A0 / A);
+    out.value += p.scale_plaquette * kernels::plaquette_energy(C, p.q, A) * (ln - 1 / p.q);
+    const double w = p.scale_plaquette * kernels::plaquette_dE_dA(C, p.q, 1 / A) * ln;
     for (int k = 0; k < 3; ++k)
-      g.col(f[k]) += w * Eigen::Vector3d(kernels::area_gradient(n, x.col(f[(k + 1) % 3]),
-                                                                x.col(f[(k + 2) % 3])));
+      out.g.col(f[k]) += w * Eigen::Vector3d(kernels::area_gradient(n, x.col(f[(k + 1) % 3]),
+                                                                    x.col(f[(k + 2) % 3])));
   }
-  return g;
+  return out;
 }
 
-// theta0: k [1 - cos(theta - theta0)] is linear in (cos theta0, sin theta0), for Eq. 4 and for
-// Eq. 15's normalized sum, so g_bend(theta0) = cos theta0 G_c + sin theta0 G_s with
-// G_c = g_bend(0) and G_s from g_bend(45 deg); dg/dtheta0 = -sin theta0 G_c + cos theta0 G_s.
-mesh::Points theta0_part(const Energy& energy, const mesh::Points& reference,
-                         const mesh::Points& x) {
-  const mesh::Points Gc =
-      term_gradient(energy, reference, x, Term::bending, [](Parameters& q) { q.theta0_deg = 0; });
-  const mesh::Points G45 =
-      term_gradient(energy, reference, x, Term::bending, [](Parameters& q) { q.theta0_deg = 45; });
-  const mesh::Points Gs = std::sqrt(2.0) * G45 - Gc;
+// theta0: k [1 - cos(theta - theta0)] = k [1 - cos theta0 cos theta - sin theta0 sin theta] is
+// linear in (cos theta0, sin theta0), for Eq. 4 and for Eq. 15's normalized sum: the bending
+// term is B(theta0) = K - cos theta0 C - sin theta0 S, and from B at 0 and +-60 degrees (inside
+// the range the parameters allow) K = B(60) + B(-60) - B(0), C = K - B(0),
+// S = (B(-60) - B(60)) / sqrt 3; dB/dtheta0 = sin theta0 C - cos theta0 S (the same for the
+// gradient).
+Part theta0_part(const Energy& energy, const mesh::Points& reference, const mesh::Points& x) {
+  auto at = [&](double t0) {
+    return term_at(energy, reference, x, Term::bending, [t0](Parameters& q) { q.theta0_deg = t0; });
+  };
+  const Part b0 = at(0), bp = at(60), bm = at(-60);
+  const double K = bp.value + bm.value - b0.value, C = K - b0.value,
+               S = (bm.value - bp.value) / std::sqrt(3.0);
+  const mesh::Points gK = bp.g + bm.g - b0.g, gC = gK - b0.g, gS = (bm.g - bp.g) / std::sqrt(3.0);
   const double t0 = energy.parameters().theta0_deg * units::rad_per_deg;
-  return units::rad_per_deg * (-std::sin(t0) * Gc + std::cos(t0) * Gs);
+  return units::rad_per_deg *
+         Part{std::sin(t0) * C - std::cos(t0) * S, std::sin(t0) * gC - std::cos(t0) * gS};
 }
 
 // A term proportional to its prefactor P (bending: scale k_bend; the constraints: scale k /
-// L0^n): dP/dtheta times its gradient per unit P, taken at scale = k = 1 (P = 1 / L0^n).
-mesh::Points prefactor_part(const Energy& energy, const mesh::Points& reference,
-                            const mesh::Points& x, Term t, double dP, double unit_P) {
-  if (dP == 0) return mesh::Points::Zero(3, x.cols());
-  return (dP / unit_P) * term_gradient(energy, reference, x, t, [t](Parameters& q) {
+// L0^n): dP/dtheta times the term per unit P, taken at scale = k = 1 (P = 1 / L0^n).
+Part prefactor_part(const Energy& energy, const mesh::Points& reference, const mesh::Points& x,
+                    Term t, double dP, double unit_P) {
+  if (dP == 0) return zero_part(x);
+  return (dP / unit_P) * term_at(energy, reference, x, t, [t](Parameters& q) {
            if (t == Term::bending) q.scale_bending = q.k_bend_kBT = 1;
            if (t == Term::surface) q.scale_surface = q.k_surface = 1;
            if (t == Term::volume) q.scale_volume = q.k_volume = 1;
@@ -291,8 +315,8 @@ std::vector<std::string> model_parameter_names() {
   return names;
 }
 
-mesh::Points parameter_gradient(const Energy& energy, const mesh::Points& reference,
-                                const mesh::Points& x, ModelParameter which) {
+ParameterDerivative parameter_derivative(const Energy& energy, const mesh::Points& reference,
+                                         const mesh::Points& x, ModelParameter which) {
   const Parameters& p = energy.parameters();
   if (which == ModelParameter::scale_inplane && p.scale_wlc != p.scale_plaquette)
     throw Error("parameter derivative: scale_inplane needs scale_wlc (" +
@@ -300,15 +324,40 @@ mesh::Points parameter_gradient(const Energy& energy, const mesh::Points& refere
                 std::to_string(p.scale_plaquette) + ") equal");
   const Dependence d = rate(p, which);
   const double L0 = p.L0_nm;
-  mesh::Points g = link_part(energy, reference, x, which, d);
-  if (which == ModelParameter::q)
-    g += q_part(energy, reference, x);
-  else
-    g += plaquette_part(energy, reference, x, d);
-  if (which == ModelParameter::theta0) g += theta0_part(energy, reference, x);
-  g += prefactor_part(energy, reference, x, Term::bending, d.bending, 1);
-  g += prefactor_part(energy, reference, x, Term::surface, d.surface, 1 / (L0 * L0));
-  g += prefactor_part(energy, reference, x, Term::volume, d.volume, 1 / (L0 * L0 * L0));
+  ParameterDerivative out;
+  out.gradient = mesh::Points::Zero(3, x.cols());
+  auto add = [&](Term t, const Part& part) {
+    out.energy.value[static_cast<int>(t)] += part.value;
+    out.gradient += part.g;
+  };
+  add(Term::wlc, link_part(energy, reference, x, which, d));
+  add(Term::plaquette, which == ModelParameter::q ? q_part(energy, reference, x)
+                                                  : plaquette_part(energy, reference, x, d));
+  if (which == ModelParameter::theta0) add(Term::bending, theta0_part(energy, reference, x));
+  add(Term::bending, prefactor_part(energy, reference, x, Term::bending, d.bending, 1));
+  add(Term::surface, prefactor_part(energy, reference, x, Term::surface, d.surface, 1 / (L0 * L0)));
+  add(Term::volume,
+      prefactor_part(energy, reference, x, Term::volume, d.volume, 1 / (L0 * L0 * L0)));
+  return out;
+}
+
+mesh::Points parameter_gradient(const Energy& energy, const mesh::Points& reference,
+                                const mesh::Points& x, ModelParameter which) {
+  return parameter_derivative(energy, reference, x, which).gradient;
+}
+
+std::array<mesh::Points, kNumTerms> term_gradients(const Energy& energy,
+                                                   const mesh::Points& reference,
+                                                   const mesh::Points& x) {
+  std::array<mesh::Points, kNumTerms> g;
+  for (int t = 0; t < kNumTerms; ++t) {
+    const Term term = static_cast<Term>(t);
+    g[t] = mesh::Points::Zero(3, x.cols());
+    if (term == Term::load)
+      for (const PointLoad& l : energy.loads()) g[t].col(l.vertex) -= l.force;
+    else if (energy.active(term))
+      g[t] = term_at(energy, reference, x, term, [](Parameters&) {}).g;
+  }
   return g;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
-// Mixed derivatives d(dF/dx)/d theta of Eq. 1 with respect to its parameters theta, at fixed
-// junction positions: the right-hand side of the implicit-function theorem (IFT) at an
-// equilibrium g(x, theta) = 0, H dx/dtheta = -dg/dtheta (minimizers/sensitivity.hpp;
+// Parameter derivatives of Eq. 1 at fixed junction positions: each term's dE/d theta and the
+// mixed derivatives d(dF/dx)/d theta, the right-hand side of the implicit-function theorem (IFT) at
+// an equilibrium g(x, theta) = 0, H dx/dtheta = -dg/dtheta (minimizers/sensitivity.hpp;
 // docs/model.md, "Sensitivities").
 //
 // Every parameter enters a term in one of four ways, and each has one exact form built from the
@@ -19,15 +19,19 @@
 //                        dV'/dtheta = (dV'/dc)(L) . dc/dtheta, dV'/dc the law's own
 //                        tension_gradient; the same at L0 for C_q's V'(L0);
 //   theta0               k [1 - cos(theta - theta0)] is linear in (cos theta0, sin theta0), for
-//                        Eq. 4 and Eq. 15: g_bend = cos theta0 G_c + sin theta0 G_s;
+//                        Eq. 4 and Eq. 15: the term is K - cos theta0 C - sin theta0 S, from
+//                        the term at three theta0;
 //   q                    C_alpha / A^q with C_alpha proportional to A0_alpha^q / q gives
+//                        dE_alpha/dq = E_alpha (ln(A0_alpha / A_alpha) - 1/q) and
 //                        dg_alpha/dq = ln(A0_alpha / A_alpha) g_alpha per plaquette.
+// The energies' derivatives take the same forms, with the laws' energy_gradient.
 // The maps from the parameters to the prefactors and to c are a few lines of algebra
 // (make_link_law, fene_matched_k); their derivatives dc/dtheta are taken by central differences
 // of those same functions (relative error about 1e-10), so that the maps have one home. The
 // hardening exponent is an integer: it is continued to the reals through y^(n-1), and dn/dn = 1.
 // The dead loads' derivative with respect to their total force is the study's (minus the unit
 // loads): they are not a parameter of the Energy.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -76,5 +80,21 @@ std::vector<std::string> model_parameter_names();
 // and scale_plaquette differ.
 mesh::Points parameter_gradient(const Energy& energy, const mesh::Points& reference,
                                 const mesh::Points& x, ModelParameter which);
+
+// The same with each term's dE/d theta at fixed x (pN nm per unit; the loads' term 0): the
+// parameter's explicit part of d E_term/d theta, to which an equilibrium's observables add
+// g_term . dx/d theta.
+struct ParameterDerivative {
+  EnergyTerms energy;
+  mesh::Points gradient;
+};
+ParameterDerivative parameter_derivative(const Energy& energy, const mesh::Points& reference,
+                                         const mesh::Points& x, ModelParameter which);
+
+// Each term's gradient at x (the loads': minus their forces), from one Energy per term: with
+// dx/d theta, d E_term/d theta = its explicit part + g_term . dx/d theta.
+std::array<mesh::Points, kNumTerms> term_gradients(const Energy& energy,
+                                                   const mesh::Points& reference,
+                                                   const mesh::Points& x);
 
 }  // namespace erythro::core

@@ -11,6 +11,7 @@
 #include "minimizers/sensitivity.hpp"
 #include "studies/network.hpp"
 #include "studies/observables.hpp"
+#include "studies/report.hpp"
 #include "studies/tweezers.hpp"
 
 namespace erythro::studies {
@@ -118,15 +119,23 @@ nlohmann::json sensitivities_json(const core::Energy& energy, const mesh::Points
   minimizers::EquilibriumSensitivity ift;
   if (minimum) ift.prepare(minimizers::EnergyProblem(energy), minimizers::flat(x));
   const CellGoal goal(energy, CellGoal::Set::shape);
+  std::array<mesh::Points, core::kNumTerms> g_terms;
+  if (minimum) g_terms = core::term_gradients(energy, reference, x);
   for (const SensitivityParameter& p :
        sensitivity_parameters(s.sensitivities, study.parameters, coarse_grain, mean_link_nm)) {
     nlohmann::json e = {{"value", p.name == "force" ? F : p.value}};
     if (minimum) {
       std::vector<core::PointLoad> unit = energy.loads();
       for (auto& l : unit) l.force /= F;
-      const mesh::Points dg = flag_gradient(energy, reference, x, unit, p);
-      const auto sol = ift.solve(minimizers::flat(dg));
+      const core::ParameterDerivative d = flag_derivative(energy, reference, x, unit, p);
+      const auto sol = ift.solve(minimizers::flat(d.gradient));
       tangents.push_back({p.name, minimizers::points(sol.dx)});
+      // Each term's explicit part plus g_term . dx/dtheta (their sum is the explicit parts':
+      // the gradients cancel at the equilibrium).
+      core::EnergyTerms dE = d.energy;
+      for (int t = 0; t < core::kNumTerms; ++t)
+        dE.value[t] += g_terms[t].cwiseProduct(tangents.back().second).sum();
+      e["d_energy_pN_nm"] = energy_json(dE);
       for (const auto& [name, d] : directional_derivatives(goal, minimizers::flat(x), sol.dx))
         e["d_" + name] = d;
       e["solve_residual"] = sol.residual;

@@ -132,7 +132,7 @@ StepSensitivities sensitivities_at(const core::Energy& energy, const mesh::Point
     Diameters d{nan, nan, nan};
     double residual = nan;
     if (minimum) {
-      const mesh::Points dg = flag_gradient(energy, reference, x, unit, s);
+      const mesh::Points dg = flag_derivative(energy, reference, x, unit, s).gradient;
       const auto sol = ift.solve(minimizers::flat(dg));
       out.dx.push_back(minimizers::points(sol.dx));
       d = tweezers_diameters_derivative(x, unit, out.dx.back());
@@ -160,15 +160,22 @@ std::vector<std::string> sensitivity_names() {
   return names;
 }
 
-mesh::Points flag_gradient(const core::Energy& energy, const mesh::Points& reference,
-                           const mesh::Points& x, const std::vector<core::PointLoad>& unit_loads,
-                           const SensitivityParameter& s) {
-  mesh::Points dg = mesh::Points::Zero(3, x.cols());
+core::ParameterDerivative flag_derivative(const core::Energy& energy, const mesh::Points& reference,
+                                          const mesh::Points& x,
+                                          const std::vector<core::PointLoad>& unit_loads,
+                                          const SensitivityParameter& s) {
+  core::ParameterDerivative d{{}, mesh::Points::Zero(3, x.cols())};
   if (s.name == "force")
-    for (const auto& l : unit_loads) dg.col(l.vertex) -= l.force;  // d(-f . x)/dx per unit F
-  for (const auto& [m, factor] : s.chain)
-    dg += factor * core::parameter_gradient(energy, reference, x, m);
-  return dg;
+    for (const auto& l : unit_loads) {  // d(-F u . x)/dF
+      d.gradient.col(l.vertex) -= l.force;
+      d.energy.value[static_cast<int>(core::Term::load)] -= l.force.dot(x.col(l.vertex));
+    }
+  for (const auto& [m, factor] : s.chain) {
+    const core::ParameterDerivative part = core::parameter_derivative(energy, reference, x, m);
+    for (int t = 0; t < core::kNumTerms; ++t) d.energy.value[t] += factor * part.energy.value[t];
+    d.gradient += factor * part.gradient;
+  }
+  return d;
 }
 
 // The chain of the coarse-graining by central differences: it is linear in every parameter but

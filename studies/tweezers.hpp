@@ -46,11 +46,13 @@ struct SensitivityParameter {
   std::vector<std::pair<core::ModelParameter, double>> chain;
 };
 
-// d(dF/dx)/d theta_flag at x: the chain's sum of core::parameter_gradient, or for the force
-// minus the unit loads (`unit_loads`, per pN of the total force).
-mesh::Points flag_gradient(const core::Energy& energy, const mesh::Points& reference,
-                           const mesh::Points& x, const std::vector<core::PointLoad>& unit_loads,
-                           const SensitivityParameter& s);
+// The derivative at fixed x per unit of the flag: the chain's sum of
+// core::parameter_derivative, or for the force the unit loads' (`unit_loads`, per pN of the
+// total force): energy -sum u . x, gradient -u.
+core::ParameterDerivative flag_derivative(const core::Energy& energy, const mesh::Points& reference,
+                                          const mesh::Points& x,
+                                          const std::vector<core::PointLoad>& unit_loads,
+                                          const SensitivityParameter& s);
 
 // What a study's sensitivities may name: the model parameters (core/parameter_derivatives.hpp)
 // and "force", the tweezers load.

@@ -247,41 +247,52 @@ core::kernels::AnyLinkLaw with_coefficient(const core::kernels::AnyLinkLaw& w, i
 }
 }  // namespace
 
-// tension_gradient() against central differences of the tension in each coefficient, and the
-// hardening exponent's d/dn = A y^(n-1) ln y against the law's own integers: its added tension
-// at n + 1 is y times that at n.
+// tension_gradient() and energy_gradient() against central differences of the tension and the
+// energy in each coefficient, and the hardening exponent's d/dn against the law's own integers:
+// its added tension at n + 1 is y times that at n.
 TEST(LinkLaws, TensionGradientMatchesDifferencesInTheCoefficients) {
   for (const Law& law : laws(Parameters{})) {
     const auto w = core::make_link_law(law.p);
     const auto c = w.coefficients();
-    double err = 0;
+    double err = 0, err_e = 0;
     for (double frac = 0.05; frac < 0.95; frac += 0.083) {
       const double L = frac * w.max_length();
-      const auto d = w.tension_gradient(L);
+      const auto d = w.tension_gradient(L), dE = w.energy_gradient(L);
       for (int k = 0; k < 4; ++k) {
         if (c[k] == 0) continue;
         const double h = 1e-6 * std::abs(c[k]);
-        const double fd =
-            (with_coefficient(w, k, h).tension(L) - with_coefficient(w, k, -h).tension(L)) /
-            (2 * h);
+        const auto plus = with_coefficient(w, k, h), minus = with_coefficient(w, k, -h);
+        const double fd = (plus.tension(L) - minus.tension(L)) / (2 * h);
         err = std::max(err, std::abs(fd - d[k]) / (std::abs(d[k]) + 1e-9 / c[k]));
+        const double fd_e = (plus.energy(L) - minus.energy(L)) / (2 * h);
+        err_e = std::max(err_e, std::abs(fd_e - dE[k]) / (std::abs(dE[k]) + 1e-9 / c[k]));
       }
       if (law.p.link_law == LinkLaw::wlc_hardening) {
         const auto& hw = std::get<core::kernels::WlcHardening>(w.variant());
-        auto added = [&](int n) {
+        auto added = [&](int n, bool energy) {
           core::kernels::WlcHardening m = hw;
           m.n = n;
-          return core::kernels::AnyLinkLaw(m).tension(L) - hw.wlc.tension(L);
+          const core::kernels::AnyLinkLaw any(m);
+          return energy ? any.energy(L) - hw.wlc.energy(L) : any.tension(L) - hw.wlc.tension(L);
         };
-        const double a = added(hw.n), b = added(hw.n + 1);
+        const int n = hw.n;
+        const double a = added(n, false), b = added(n + 1, false);
         const double expected = a > 0 ? a * std::log(b / a) : 0.0;
         EXPECT_NEAR(d[4], expected, 1e-10 * (std::abs(expected) + 1e-12)) << law.name;
+        // The added energy A Lmax y^n / n: y = (n + 1) E(n + 1) / (n E(n)).
+        const double ae = added(n, true), be = added(n + 1, true);
+        const double expected_e =
+            ae > 0 ? ae * (std::log((n + 1) * be / (n * ae)) - 1.0 / n) : 0.0;
+        EXPECT_NEAR(dE[4], expected_e, 1e-8 * (std::abs(expected_e) + 1e-12)) << law.name;
       } else {
         EXPECT_EQ(d[4], 0.0) << law.name;
+        EXPECT_EQ(dE[4], 0.0) << law.name;
       }
     }
-    std::printf("[ kernel ] %-24s dV'/dc FD error %.1e (relative)\n", law.name.c_str(), err);
+    std::printf("[ kernel ] %-24s FD error: dV'/dc %.1e, dV/dc %.1e (relative)\n",
+                law.name.c_str(), err, err_e);
     EXPECT_LT(err, 1e-6) << law.name;
+    EXPECT_LT(err_e, 1e-6) << law.name;
   }
 }
 

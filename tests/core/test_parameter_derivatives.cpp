@@ -28,6 +28,11 @@ mesh::Points gradient_at(const mesh::Surface& s, const core::Parameters& p, cons
   return g;
 }
 
+core::EnergyTerms terms_at(const mesh::Surface& s, const core::Parameters& p,
+                           const mesh::Points& x) {
+  return core::Energy(s.topology, p, s.x).evaluate(x);
+}
+
 // ||analytic - central difference|| / ||analytic|| for every continuous parameter (the
 // hardening exponent, an integer, is checked against its law in test_link_laws); a parameter
 // the energy does not depend on must give zeros both ways.
@@ -51,6 +56,15 @@ void expect_matches_differences(const mesh::Surface& s, const core::Parameters& 
     std::printf("%-34s %-16s %.1e\n", what.c_str(), name.c_str(),
                 (analytic - fd).norm() / analytic.norm());
     EXPECT_LT((analytic - fd).norm(), 1e-6 * analytic.norm()) << what << ": " << name;
+    // Each term's dE/dtheta against the difference of its energy.
+    const core::EnergyTerms dE = core::parameter_derivative(e, s.x, x, m).energy;
+    const core::EnergyTerms ep = terms_at(s, plus, x), em = terms_at(s, minus, x);
+    for (int t = 0; t < core::kNumTerms; ++t) {
+      const double fd_t = (ep.value[t] - em.value[t]) / (2 * h);
+      const double size = std::abs(terms_at(s, p, x).value[t]) / std::max(std::abs(v), 1.0);
+      EXPECT_NEAR(dE.value[t], fd_t, 1e-6 * std::abs(fd_t) + 1e-10 * size)
+          << what << ": " << name << ", " << core::to_string(static_cast<core::Term>(t));
+    }
   }
 }
 

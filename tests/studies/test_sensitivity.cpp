@@ -152,6 +152,17 @@ TEST(Sensitivity, RelaxSummaryMatchesCentralDifferences) {
     // The difference resolves the value to the relaxations' accuracy (1e-9 relative) only.
     EXPECT_NEAR(ift, fd, 1e-4 * std::abs(fd) + 1e-9 * std::abs(base[q].get<double>()) / h) << q;
   }
+  // Each term's energy: its explicit part plus g_term . dx/dp.
+  for (const char* t : {"wlc", "plaquette", "bending", "surface", "volume", "load", "total"}) {
+    const double fd =
+        (plus["energy_pN_nm"][t].get<double>() - minus["energy_pN_nm"][t].get<double>()) / (2 * h);
+    const double ift = s["d_energy_pN_nm"][t].get<double>();
+    std::printf("relax dE_%s/dp  IFT %+.8e  FD %+.8e\n", t, ift, fd);
+    EXPECT_NEAR(
+        ift, fd,
+        1e-4 * std::abs(fd) + 1e-6 * std::abs(base["energy_pN_nm"]["total"].get<double>()) / h)
+        << t;
+  }
   EXPECT_TRUE(base["sensitivities"]["force"].contains("d_diameter_um"));
 }
 
