@@ -209,11 +209,13 @@ class RampModel {
     } catch (const Error& err) {
       if (!quiet_) std::fprintf(stderr, "calibrate: ramp %d failed: %s\n", ramps_ + 1, err.what());
       ++ramps_;
+      last_failure_ = err.what();
       return false;
     }
     ++ramps_;
     for (const auto& s : r.steps) newton_ += s.value("iterations", 0);
     const bool ok = r.converged && !r.interrupted;
+    if (!ok) last_failure_ = "a load step is not a verified minimum";
     if (ok) {
       kept_.push_back({theta, r.shapes, r.tangents});
       if (kept_.size() > 4) kept_.erase(kept_.begin());
@@ -236,6 +238,8 @@ class RampModel {
     return ok;
   }
   int ramps() const { return ramps_; }
+  // Why the last ramp that failed did (empty if none did).
+  const std::string& last_failure() const { return last_failure_; }
   // A converged evaluation at exactly theta with its Jacobian, if one was made.
   const Evaluation* find(const Eigen::VectorXd& theta) const {
     for (const Evaluation& e : history_)
@@ -294,6 +298,7 @@ class RampModel {
   std::vector<Kept> kept_;
   std::vector<Evaluation> history_;
   int ramps_ = 0, newton_ = 0;
+  std::string last_failure_;
 };
 
 // The weighted residuals (D - D_exp)/sigma at the data points with error bars, then the priors'
@@ -591,7 +596,9 @@ CalibrationResult run_calibration(const CalibrationStudy& study, const std::stri
   if (const Evaluation* e = model.find(f.theta))
     last = *e;
   else if (!model.evaluate(f.theta, true, last))
-    throw Error("calibrate: the ramp at the fitted parameters is not converged");
+    throw Error("calibrate: no ramp converged near the fitted parameters (" +
+                std::to_string(model.ramps()) +
+                " ramps; the last failure: " + model.last_failure() + ")");
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
   residuals(last, r, &J);
