@@ -121,8 +121,9 @@ def energy(mesh, parameters=None, **keywords):
 def relax(mesh, parameters=None, *, solver="newton", accuracy=None, residual_pN=None,
           decrement_kBT=None, verify=None, reference_mesh=None, tweezers_force=0.0,
           coarse_grain=False, newton="trust-region", residual_max_pN=None, energy_rel=None,
-          max_iterations=None, time_limit_s=None, lbfgs_memory=None, progress=False, mesh_units=None,
-          scale_to_area_um2=None, skip_scale_check=False, **keywords):
+          max_iterations=None, time_limit_s=None, lbfgs_memory=None, sensitivities=None,
+          progress=False, mesh_units=None, scale_to_area_um2=None, skip_scale_check=False,
+          **keywords):
     """Relaxes a network to its equilibrium shape under Eq. 1 (and the tweezers load), with the
     certified ending of `erythro relax` (docs/cli.md, "Stopping and certification").
 
@@ -132,6 +133,10 @@ def relax(mesh, parameters=None, *, solver="newton", accuracy=None, residual_pN=
       (RMS force, pN; alone, instead of accuracy); decrement_kBT; verify [True];
       residual_max_pN, energy_rel, max_iterations [10000], time_limit_s, lbfgs_memory [10]:
       the keys of `erythro relax`'s settings table (docs/cli.md), checked by it.
+    sensitivities: parameter names (docs/model.md, "Sensitivities": "p", "L0", "k_bend", ...,
+      "force" with tweezers_force) whose derivatives of the shape's observables and of each
+      energy term the result's "sensitivities" gives at a verified minimum, per unit of the
+      flag; "tangents" then maps each name to dx/dtheta, (N, 3) nm per unit.
     Other arguments as for Energy; progress prints the solver's lines on stderr.
 
     Returns the `erythro relax` summary.json as a dict (energy by term, solver report:
@@ -146,7 +151,8 @@ def relax(mesh, parameters=None, *, solver="newton", accuracy=None, residual_pN=
                "coarse_grain": bool(coarse_grain), "newton": newton,
                "residual_max_pN": residual_max_pN, "energy_rel": energy_rel,
                "max_iterations": max_iterations, "time_limit_s": time_limit_s,
-               "lbfgs_memory": lbfgs_memory, "progress": bool(progress)}
+               "lbfgs_memory": lbfgs_memory, "sensitivities": sensitivities,
+               "progress": bool(progress)}
     options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
     return _erythro._relax(_mesh_arg(mesh), options, keywords)
 
@@ -154,9 +160,9 @@ def relax(mesh, parameters=None, *, solver="newton", accuracy=None, residual_pN=
 def tweezers_ramp(mesh=None, parameters=None, *, scene=None, reference_mesh=None, level=None,
                   vertices=None, seed=None, shape=None, coarse_grain=None, force_max_pN=None,
                   steps=None, snapshots_pN=None, solver=None, accuracy=None, residual_pN=None,
-                  decrement_kBT=None, verify=None, experiment=None, out=None, resume=False,
-                  progress=False, mesh_units=None, scale_to_area_um2=None,
-                  skip_scale_check=None, **keywords):
+                  decrement_kBT=None, verify=None, experiment=None, sensitivities=None,
+                  out=None, resume=False, progress=False, mesh_units=None,
+                  scale_to_area_um2=None, skip_scale_check=None, **keywords):
     """The optical-tweezers force ramp of `erythro stretch` (paper Figs. 6-8): F from 0 to
     force_max_pN [200] in `steps` [10] quasi-static Newton steps on the 5% of vertices at each
     end along x, each step a certified equilibrium.
@@ -169,7 +175,9 @@ def tweezers_ramp(mesh=None, parameters=None, *, scene=None, reference_mesh=None
     its keys, which have the same names ([stretch] force_max_pN, steps, ...; [parameters]).
     experiment: a tweezers CSV (e.g. erythro.MILLS2004) to compare with. out: a directory
     for tweezers.csv, snapshots and the checkpoint (resume=True continues an interrupted ramp
-    there) [a temporary one]. Stopping as for relax.
+    there) [a temporary one]. Stopping as for relax. sensitivities: parameter names, as for
+    relax: every step's "sensitivities" then has d_axial_um, d_transverse_um and d_width_um
+    per unit of each.
 
     Returns a dict: "curve" (numpy arrays force_pN, axial_um, axial_err_um, transverse_um,
     transverse_err_um), "steps" (per step: the relax summary with force and diameters),
@@ -182,7 +190,8 @@ def tweezers_ramp(mesh=None, parameters=None, *, scene=None, reference_mesh=None
                    coarse_grain=coarse_grain, force_max_pN=force_max_pN, steps=steps,
                    snapshots_pN=snapshots_pN, solver=solver, accuracy=accuracy,
                    residual_pN=residual_pN, decrement_kBT=decrement_kBT, verify=verify,
-                   experiment=experiment, out=_path_or_none(out), resume=bool(resume),
+                   experiment=experiment, sensitivities=sensitivities,
+                   out=_path_or_none(out), resume=bool(resume),
                    progress=bool(progress), parameters=parameters)
     options.update(_units(mesh_units, scale_to_area_um2, skip_scale_check))
     return _erythro._tweezers_ramp(options, keywords)

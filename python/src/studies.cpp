@@ -205,6 +205,9 @@ py::dict relax_study(const py::handle& mesh, const py::dict& options, const py::
   out["vertices"] = from_points(r.relaxed.x);
   out["triangles"] = from_triangles(r.relaxed.topology.triangles());
   out["relaxed"] = py::cast(r.relaxed);
+  py::dict tangents;
+  for (const auto& [name, dx] : r.tangents) tangents[py::str(name)] = from_points(dx);
+  out["tangents"] = tangents;
   return out;
 }
 

@@ -94,3 +94,19 @@ def test_relax_releases_the_gil(biconcave):
     t.join()
     # About one tick per ms of the relaxation; holding the GIL would allow a handful.
     assert ticks[0] > 0.2 * elapsed * 1000
+
+
+def test_sensitivities_match_a_central_difference(biconcave):
+    # d(diameter)/dp by the implicit-function theorem against relaxations at p +- h.
+    p, h = 7.5, 7.5e-3
+    base = erythro.relax(biconcave, sensitivities=["p", "L0"], accuracy=1e-9, p=p, **PER_LINK)
+    plus = erythro.relax(biconcave, accuracy=1e-9, p=p + h, **PER_LINK)
+    minus = erythro.relax(biconcave, accuracy=1e-9, p=p - h, **PER_LINK)
+    fd = (plus["diameter_um"] - minus["diameter_um"]) / (2 * h)
+    ift = base["sensitivities"]["p"]["d_diameter_um"]
+    assert ift == pytest.approx(fd, rel=1e-4)
+    assert set(base["tangents"]) == {"p", "L0"}
+    assert base["tangents"]["p"].shape == (500, 3)
+    assert "total" in base["sensitivities"]["L0"]["d_energy_pN_nm"]
+    with pytest.raises(erythro.Error, match="sensitivities"):
+        erythro.relax(biconcave, sensitivities=["persistence"], **PER_LINK)
