@@ -281,16 +281,15 @@ TEST(LinkLaws, TensionGradientMatchesDifferencesInTheCoefficients) {
         EXPECT_NEAR(d[4], expected, 1e-10 * (std::abs(expected) + 1e-12)) << law.name;
         // The added energy A Lmax y^n / n: y = (n + 1) E(n + 1) / (n E(n)).
         const double ae = added(n, true), be = added(n + 1, true);
-        const double expected_e =
-            ae > 0 ? ae * (std::log((n + 1) * be / (n * ae)) - 1.0 / n) : 0.0;
+        const double expected_e = ae > 0 ? ae * (std::log((n + 1) * be / (n * ae)) - 1.0 / n) : 0.0;
         EXPECT_NEAR(dE[4], expected_e, 1e-8 * (std::abs(expected_e) + 1e-12)) << law.name;
       } else {
         EXPECT_EQ(d[4], 0.0) << law.name;
         EXPECT_EQ(dE[4], 0.0) << law.name;
       }
     }
-    std::printf("[ kernel ] %-24s FD error: dV'/dc %.1e, dV/dc %.1e (relative)\n",
-                law.name.c_str(), err, err_e);
+    std::printf("[ kernel ] %-24s FD error: dV'/dc %.1e, dV/dc %.1e (relative)\n", law.name.c_str(),
+                err, err_e);
     EXPECT_LT(err, 1e-6) << law.name;
     EXPECT_LT(err_e, 1e-6) << law.name;
   }
