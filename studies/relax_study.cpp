@@ -121,12 +121,12 @@ nlohmann::json sensitivities_json(const core::Energy& energy, const mesh::Points
   const CellGoal goal(energy, CellGoal::Set::shape);
   std::array<mesh::Points, core::kNumTerms> g_terms;
   if (minimum) g_terms = core::term_gradients(energy, reference, x);
+  std::vector<core::PointLoad> unit = energy.loads();  // per pN of the total force
+  for (auto& l : unit) l.force /= F;
   for (const SensitivityParameter& p :
        sensitivity_parameters(s.sensitivities, study.parameters, coarse_grain, mean_link_nm)) {
     nlohmann::json e = {{"value", p.name == "force" ? F : p.value}};
     if (minimum) {
-      std::vector<core::PointLoad> unit = energy.loads();
-      for (auto& l : unit) l.force /= F;
       const core::ParameterDerivative d = flag_derivative(energy, reference, x, unit, p);
       const auto sol = ift.solve(minimizers::flat(d.gradient));
       tangents.push_back({p.name, minimizers::points(sol.dx)});
