@@ -278,11 +278,14 @@ TEST(LinkLaws, TensionGradientMatchesDifferencesInTheCoefficients) {
         const int n = hw.n;
         const double a = added(n, false), b = added(n + 1, false);
         const double expected = a > 0 ? a * std::log(b / a) : 0.0;
-        EXPECT_NEAR(d[4], expected, 1e-10 * (std::abs(expected) + 1e-12)) << law.name;
+        // Below the onset the differences are rounding of the law's own value: the floors.
+        EXPECT_NEAR(d[4], expected, 1e-10 * std::abs(expected) + 1e-14 * std::abs(w.tension(L)))
+            << law.name;
         // The added energy A Lmax y^n / n: y = (n + 1) E(n + 1) / (n E(n)).
         const double ae = added(n, true), be = added(n + 1, true);
         const double expected_e = ae > 0 ? ae * (std::log((n + 1) * be / (n * ae)) - 1.0 / n) : 0.0;
-        EXPECT_NEAR(dE[4], expected_e, 1e-8 * (std::abs(expected_e) + 1e-12)) << law.name;
+        EXPECT_NEAR(dE[4], expected_e, 1e-8 * std::abs(expected_e) + 1e-14 * std::abs(w.energy(L)))
+            << law.name;
       } else {
         EXPECT_EQ(d[4], 0.0) << law.name;
         EXPECT_EQ(dE[4], 0.0) << law.name;
