@@ -82,13 +82,13 @@ void scatter(const HessianPattern& p, double* val, const std::array<int, K>& ver
       int u = verts[i], v = verts[j];
       const bool swap = u > v;
       if (swap) std::swap(u, v);
-      for (int s = 0; s < 3; ++s)
-        for (int r = 0; r < 3; ++r) {
-          if (u == v && r > s) continue;
+      const int offset = p.block_offset(u, v);
+      for (int s = 0; s < 3; ++s) {
+        double* column = val + p.column(v, s) + offset;
+        for (int r = 0; r < (u == v ? s + 1 : 3); ++r)
           // Entry (3u + r, 3v + s) of the element matrix, in its local numbering.
-          const double e = swap ? h(3 * j + r, 3 * i + s) : h(3 * i + r, 3 * j + s);
-          val[p.index(u, v, r, s)] += e;
-        }
+          column[r] += swap ? h(3 * j + r, 3 * i + s) : h(3 * i + r, 3 * j + s);
+      }
     }
 }
 

@@ -39,8 +39,11 @@ class HessianPattern {
   explicit HessianPattern(const mesh::Topology& topology);
   // A sparse matrix with this pattern and zero values.
   Eigen::SparseMatrix<double> matrix() const;
-  // Index in the value array of entry (r, s) of block (u, v), u <= v (r <= s if u == v).
-  int index(int u, int v, int r, int s) const { return col_ptr_[3 * v + s] + 3 * rank(u, v) + r; }
+  // Entry (r, s) of block (u, v), u <= v (r <= s if u == v), is at column(v, s) +
+  // block_offset(u, v) + r in the value array: where column 3v + s starts, and where the block
+  // starts within each of its columns (the search for u, done once per block).
+  int column(int v, int s) const { return col_ptr_[3 * v + s]; }
+  int block_offset(int u, int v) const { return 3 * rank(u, v); }
 
  private:
   // Position of u among the pattern neighbours of v that are <= v (v itself is the last).

@@ -1,5 +1,7 @@
 #include "minimizers/hessian_factor.hpp"
 
+#include <omp.h>
+
 #include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
@@ -28,6 +30,23 @@ Eigen::Index HessianFactor::rows() const {
 }
 
 namespace {
+
+// CHOLMOD's supernodal numeric factorization asks OpenMP for CHOLMOD_OMP_NUM_THREADS threads, a
+// constant of its build (4 in Debian's, cholmod_core.h), whatever the machine has. On 2 cores
+// that is two threads per core, which hand work over through the kernel (a 2,562-vertex
+// calibration ran 1.18x slower, docs/performance.md). With dynamic adjustment on, libgomp caps
+// the team at the cores not already busy and at OMP_NUM_THREADS: on for the factorization only,
+// so that the energy's own threads (core/energy.hpp) stay as the caller set them.
+class CoresOnly {
+ public:
+  CoresOnly() : was_(omp_get_dynamic()) { omp_set_dynamic(1); }
+  ~CoresOnly() { omp_set_dynamic(was_); }
+  CoresOnly(const CoresOnly&) = delete;
+  CoresOnly& operator=(const CoresOnly&) = delete;
+
+ private:
+  int was_;
+};
 
 // The positive eigenvalues of a small symmetric matrix, and its inverse; -1 if it is singular
 // to rounding.
@@ -68,7 +87,10 @@ bool HessianFactor::factorize(const core::Hessian& H, double shift, const Eigen:
     ++analyses_;
   }
   c.llt.setShift(shift);
-  c.llt.factorize(H.sparse);
+  {
+    const CoresOnly cores;
+    c.llt.factorize(H.sparse);
+  }
   ++factorizations_;
   if (c.llt.info() != Eigen::Success) return false;
   shift_ = shift;

@@ -130,7 +130,11 @@ def calibration(d):
     rows = read_csv(os.path.join(d, "calibration.csv"))
     F = column(rows, "force_pN")
     fig, ax = plt.subplots(figsize=(6.8, 5))
-    for key, color, label in [("axial", "C0", "axial"), ("transverse", "C3", "transverse")]:
+    # Which model diameter the transverse data were fitted with: the width in the image plane
+    # or the paper's D_T (older calibration.json files: D_T).
+    transverse = {"width": "transverse (width)", "paper": "transverse (D_T)"}[
+        info.get("transverse", "paper")]
+    for key, color, label in [("axial", "C0", "axial"), ("transverse", "C3", transverse)]:
         y = column(rows, key + "_um")
         s = column(rows, key + "_sd_um")
         ax.plot(F, y, "-", color=color, lw=2, label="fit, " + label)

@@ -94,6 +94,13 @@ const std::vector<Setting<CalibrationSettings>>& calibration_settings() {
            .help = "Levenberg-Marquardt on the IFT Jacobian (Ceres), or derivative-free BOBYQA "
                    "(NLopt) for comparison",
            .choices = {"levenberg_marquardt", "bobyqa"}},
+          {.key = "transverse",
+           .flag = "--transverse",
+           .member = &S::transverse,
+           .unit = "",
+           .help = "the model's transverse diameter compared with the data: the projected width "
+                   "in the image plane, as the microscope sees it, or the paper's D_T",
+           .choices = {"width", "paper"}},
           {.key = "plot",
            .flag = "--no-plot",
            .member = &S::plot,
@@ -249,16 +256,18 @@ class RampModel {
   int newton_iterations() const { return newton_; }
 
  private:
-  // The diameters and their derivatives per step, from the ramp.
+  // The diameters and their derivatives per step, from the ramp; the transverse one as the
+  // settings choose (the width or the paper's D_T).
   Evaluation fill(const Eigen::VectorXd& theta, const RampResult& r, bool jacobian) const {
     Evaluation e;
     e.theta = theta;
     const int n = static_cast<int>(r.curve.size()), m = parameters();
+    const bool width = study_.settings.transverse == "width";
     e.axial.resize(n), e.transverse.resize(n);
     for (int k = 0; k < n; ++k) {
       e.force.push_back(r.curve[k].force_pN);
       e.axial[k] = r.curve[k].axial_um;
-      e.transverse[k] = r.curve[k].transverse_um;
+      e.transverse[k] = width ? r.steps[k].at("width_um").get<double>() : r.curve[k].transverse_um;
     }
     if (!jacobian) return e;
     e.jacobian = true;
@@ -268,7 +277,7 @@ class RampModel {
         const nlohmann::json& s = r.steps[k].at("sensitivities").at(study_.settings.parameters[j]);
         if (s.at("d_axial_um").is_null()) throw Error("calibrate: a ramp step is not a minimum");
         e.d_axial(k, j) = s.at("d_axial_um").get<double>();
-        e.d_transverse(k, j) = s.at("d_transverse_um").get<double>();
+        e.d_transverse(k, j) = s.at(width ? "d_width_um" : "d_transverse_um").get<double>();
       }
     return e;
   }
@@ -633,6 +642,7 @@ CalibrationResult run_calibration(const CalibrationStudy& study, const std::stri
                     {"direction", v}});
   }
   nlohmann::json j = {{"method", s.method},
+                      {"transverse", s.transverse},
                       {"message", f.message},
                       {"converged", f.converged},
                       {"iterations", f.iterations},

@@ -38,6 +38,10 @@ struct CalibrationSettings {
   int max_iterations = 20;
   double tolerance = 1e-4;  // relative change of chi2 and of the parameters that stops the fit
   std::string method = "levenberg_marquardt";  // or "bobyqa" (derivative-free, for comparison)
+  // The model's transverse diameter compared with the data's: "width", the cell's projected
+  // width perpendicular to the stretch in the image plane (what the microscope measures), or
+  // "paper", the paper's D_T (the largest distance from the axis; studies/tweezers.hpp).
+  std::string transverse = "width";
   bool plot = true;
 };
 const std::vector<Setting<CalibrationSettings>>& calibration_settings();

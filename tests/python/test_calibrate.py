@@ -18,14 +18,16 @@ ACCURACY = 1e-8
 
 @pytest.fixture(scope="module")
 def truth(tmp_path_factory):
-    """The model's curve at p = 10 nm, Lmax/L0 = 2.8 (0 to 30 pN in 3 steps) as tweezers data."""
+    """The model's curve at p = 10 nm, Lmax/L0 = 2.8 (0 to 30 pN in 3 steps) as tweezers data,
+    the transverse diameter as the microscope sees it (the width, calibrate's default)."""
     r = erythro.tweezers_ramp(force_max_pN=30, steps=3, snapshots_pN=[], accuracy=ACCURACY,
                               p=10.0, lmax_ratio=2.8, **CELL)
     assert r["converged"]
     path = tmp_path_factory.mktemp("calibrate") / "truth.csv"
     c = r["curve"]
     rows = "".join(f"{F:.17g},{a:.17g},{BAR_UM},{t:.17g},{BAR_UM}\n"
-                   for F, a, t in zip(c["force_pN"], c["axial_um"], c["transverse_um"]))
+                   for F, a, t in zip(c["force_pN"], c["axial_um"],
+                                      [step["width_um"] for step in r["steps"]]))
     path.write_text("force_pN,axial_um,axial_err_um,transverse_um,transverse_err_um\n" + rows)
     return path
 

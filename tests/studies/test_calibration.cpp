@@ -67,6 +67,7 @@ TEST(Calibration, RecoversTheParametersOfItsOwnCurve) {
   c.settings.steps = 3;
   c.settings.tolerance = 1e-6;
   c.settings.plot = false;
+  c.settings.transverse = "paper";  // the data's transverse diameters are the ramp's D_T
   c.stopping.accuracy = 1e-8;
   const std::string out = test_support::temp_path("calibration_fit");
   const studies::CalibrationResult r = studies::run_calibration(c, out, true);
