@@ -12,6 +12,7 @@
 
 #include "base/atomic_file.hpp"
 #include "base/error.hpp"
+#include "base/format.hpp"
 #include "core/parameter_derivatives.hpp"
 #include "studies/experiment.hpp"
 #include "studies/parameter_settings.hpp"
@@ -87,6 +88,21 @@ const std::vector<Setting<CalibrationSettings>>& calibration_settings() {
            .help = "relative change of chi2 or of the parameters below which the fit stops",
            .lo = 0,
            .lo_open = true},
+          {.key = "presolve_levels",
+           .flag = "--presolve-levels",
+           .member = &S::presolve_levels,
+           .unit = "",
+           .help = "icosahedron levels of coarser networks (the scene's shape, coarse-grained) "
+                   "fitted first, coarsest first, each from the last one's optimum (none: the "
+                   "scene's network alone)"},
+          {.key = "chi2_tolerance",
+           .flag = "--chi2-tolerance",
+           .member = &S::chi2_tolerance,
+           .unit = "",
+           .help = "the fit stops where the Gauss-Newton step would lower chi2 by less than this "
+                   "(the parameters are then within its square root of a standard deviation of "
+                   "the optimum; 0: off)",
+           .lo = 0},
           {.key = "method",
            .flag = "--method",
            .member = &S::method,
@@ -415,6 +431,40 @@ struct Fit {
   int iterations = 0;
 };
 
+// The statistical stop (calibrate.chi2_tolerance). At an accepted iterate the Gauss-Newton step
+// delta = -(J^T J)^-1 J^T r, to the optimum of the linearized model, would lower chi2 by
+//   r^T J (J^T J)^-1 J^T r = delta^T F delta,  F = J^T J the Fisher matrix,
+// the step's squared length in standard deviations of the parameters (and the same in any
+// coordinates, ln theta or theta). Below the tolerance the fit stops: what is left to gain is
+// within the parameters' error bars by far. Ceres' relative tolerances alone kept it stepping
+// on the spot there, the ramps' own errors (1e-4 relative) making chi2 rough at that scale.
+class Chi2Stop : public ceres::IterationCallback {
+ public:
+  Chi2Stop(const RampModel& model, const Residuals& residuals, const RampCost& cost,
+           const Eigen::VectorXd& u, double tolerance)
+      : model_(model), residuals_(residuals), cost_(cost), u_(u), tolerance_(tolerance) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    if (it.iteration > 0 && !it.step_is_successful) return ceres::SOLVER_CONTINUE;
+    const Evaluation* e = model_.find(cost_.theta_of(u_));  // u_: Ceres' current iterate
+    if (!e) return ceres::SOLVER_CONTINUE;
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    residuals_(*e, r, &J);
+    const Eigen::VectorXd g = J.transpose() * r;
+    predicted_ = g.dot((J.transpose() * J).ldlt().solve(g));
+    return predicted_ < tolerance_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+  double predicted() const { return predicted_; }
+
+ private:
+  const RampModel& model_;
+  const Residuals& residuals_;
+  const RampCost& cost_;
+  const Eigen::VectorXd& u_;
+  double tolerance_;
+  double predicted_ = INFINITY;
+};
+
 Fit fit_levenberg_marquardt(RampModel& model, const Residuals& residuals,
                             const CalibrationSettings& s, const Eigen::VectorXd& lo,
                             const Eigen::VectorXd& hi, Evaluation& last, bool quiet) {
@@ -443,15 +493,25 @@ Fit fit_levenberg_marquardt(RampModel& model, const Residuals& residuals,
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   o.num_threads = 1;
+  Chi2Stop stop(model, residuals, *cost, u, s.chi2_tolerance);
+  if (s.chi2_tolerance > 0) {
+    o.callbacks.push_back(&stop);
+    o.update_state_every_iteration = true;  // u is the current iterate in the callback
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);
   f.theta = cost->theta_of(u);
-  f.converged = summary.termination_type == ceres::CONVERGENCE;
-  f.message = summary.message;
+  f.converged = summary.termination_type == ceres::CONVERGENCE ||
+                summary.termination_type == ceres::USER_SUCCESS;
+  f.message = summary.termination_type == ceres::USER_SUCCESS
+                  ? "chi2 tolerance reached: the Gauss-Newton step would lower chi2 by " +
+                        format_number(stop.predicted(), 3) +
+                        " <= " + format_number(s.chi2_tolerance, 3)
+                  : summary.message;
   f.iterations = static_cast<int>(summary.iterations.size()) - 1;
   if (!quiet)
     std::fprintf(stderr, "calibrate: Levenberg-Marquardt (Ceres): %s; chi2 %.6g -> %.6g\n",
-                 summary.message.c_str(), 2 * summary.initial_cost, 2 * summary.final_cost);
+                 f.message.c_str(), 2 * summary.initial_cost, 2 * summary.final_cost);
   return f;
 }
 
@@ -555,6 +615,51 @@ std::vector<CalibratedPoint> fitted_curve(const Evaluation& e, const Eigen::Matr
   return curve;
 }
 
+// The fits on coarser networks first (calibrate.presolve_levels), each a calibration of its own
+// into out/presolve_level<L>, started at the last one's optimum. Returns the start for the
+// scene's network; `log` gets one entry per level.
+core::Parameters presolved_start(const CalibrationStudy& study, const std::string& out, bool quiet,
+                                 const GivenStart* given, nlohmann::json& log) {
+  const CalibrationSettings& s = study.settings;
+  core::Parameters start = study.parameters;
+  double last = 0;
+  for (const double level : s.presolve_levels) {
+    if (given || !study.network.generated())
+      throw Error("calibrate.presolve_levels: the coarser networks are generated; this one is " +
+                  (given ? given->name : study.network.describe()));
+    if (level != std::floor(level) || level < 1 || level >= study.network.level || level <= last)
+      throw Error("calibrate.presolve_levels: " + format_number(level) +
+                  " is not a whole level above the last one and below the network's (" +
+                  std::to_string(study.network.level) + ")");
+    last = level;
+  }
+  for (const double level : s.presolve_levels) {
+    CalibrationStudy coarse = study;
+    coarse.network.level = static_cast<int>(level);
+    coarse.network.vertices = 10 * (1 << (2 * coarse.network.level)) + 2;
+    coarse.network.coarse_grain = true;
+    coarse.parameters = start;
+    coarse.settings.presolve_levels.clear();
+    coarse.settings.heldout.clear();
+    coarse.settings.plot = false;
+    const std::string dir = out + "/presolve_level" + std::to_string(coarse.network.level);
+    if (!quiet)
+      std::fprintf(stderr, "calibrate: presolve on the %s\n", coarse.network.describe().c_str());
+    const CalibrationResult r = run_calibration(coarse, dir, quiet);
+    for (const std::string& name : s.parameters)
+      core::set_value(start, *core::model_parameter_from_string(name),
+                      r.summary["parameters"][name]["value"].get<double>());
+    log.push_back({{"level", coarse.network.level},
+                   {"network", coarse.network.describe()},
+                   {"parameters", r.summary["parameters"]},
+                   {"chi2", r.summary["chi2"]},
+                   {"converged", r.converged},
+                   {"ramps", r.summary["ramps"]},
+                   {"wall_s", r.summary["wall_s"]}});
+  }
+  return start;
+}
+
 }  // namespace
 
 CalibrationResult run_calibration(const CalibrationStudy& study, const std::string& out, bool quiet,
@@ -579,7 +684,10 @@ CalibrationResult run_calibration(const CalibrationStudy& study, const std::stri
   for (const auto& p : heldout) force_max = std::max(force_max, p.force_pN);
   if (!(force_max > 0)) throw Error(s.experiment + ": no point at a positive force");
 
-  RampModel model(study, out + "/ramp", force_max, quiet, given);
+  nlohmann::json presolve = nlohmann::json::array();
+  CalibrationStudy fine = study;  // started at the coarser networks' optimum, if any
+  fine.parameters = presolved_start(study, out, quiet, given, presolve);
+  RampModel model(fine, out + "/ramp", force_max, quiet, given);
   Eigen::VectorXd lo = Eigen::VectorXd::Zero(m),
                   hi = Eigen::VectorXd::Constant(m, std::numeric_limits<double>::infinity());
   for (int j = 0; j < m; ++j) {
@@ -590,7 +698,12 @@ CalibrationResult run_calibration(const CalibrationStudy& study, const std::stri
       throw Error("calibrate: the start " + s.parameters[j] + " = " + std::to_string(v) +
                   " is outside its bounds");
   }
-  const Residuals residuals{data, model.start_values(),
+  // The priors are about the scene's start, also where the coarser networks moved it.
+  Eigen::VectorXd prior_centre(m);
+  for (int j = 0; j < m; ++j)
+    prior_centre[j] =
+        core::value_of(study.parameters, *core::model_parameter_from_string(s.parameters[j]));
+  const Residuals residuals{data, prior_centre,
                             s.prior_sd.empty()
                                 ? Eigen::VectorXd()
                                 : Eigen::Map<const Eigen::VectorXd>(s.prior_sd.data(), m)};
@@ -659,6 +772,7 @@ CalibrationResult run_calibration(const CalibrationStudy& study, const std::stri
                       {"network", given ? given->name : study.network.describe()},
                       {"stopping", study.stopping.to_json()},
                       {"wall_s", since(t0)}};
+  if (!presolve.empty()) j["presolve"] = presolve;
   if (!heldout.empty()) {
     j["heldout"] = agreement(last, heldout, cov);
     j["heldout_file"] = s.heldout;

@@ -37,7 +37,16 @@ struct CalibrationSettings {
   int steps = 12;                    // load steps of each ramp, up to the data's largest force
   int max_iterations = 20;
   double tolerance = 1e-4;  // relative change of chi2 and of the parameters that stops the fit
+  // The statistical stop: where the Gauss-Newton step would lower chi2 by less than this, the
+  // parameters are within sqrt(chi2_tolerance) standard deviations of the linearized optimum
+  // (0: off).
+  double chi2_tolerance = 0.01;
   std::string method = "levenberg_marquardt";  // or "bobyqa" (derivative-free, for comparison)
+  // Coarser networks fitted first, coarsest first, each started at the last one's optimum: the
+  // icosahedron networks of these levels (10 4^level + 2 vertices) on the scene's shape,
+  // coarse-grained to their links. Their ramps cost a fraction of the scene network's, and the
+  // optimum moves little between them (docs/studies.md). Empty: the scene's network alone.
+  std::vector<double> presolve_levels;
   // The model's transverse diameter compared with the data's: "width", the cell's projected
   // width perpendicular to the stretch in the image plane (what the microscope measures), or
   // "paper", the paper's D_T (the largest distance from the axis; studies/tweezers.hpp).

@@ -200,9 +200,9 @@ def tweezers_ramp(mesh=None, parameters=None, *, scene=None, reference_mesh=None
 def calibrate(mesh=None, parameters=None, *, scene=None, reference_mesh=None, level=None,
               vertices=None, seed=None, shape=None, coarse_grain=None, fit=None, lower=None,
               upper=None, prior_sd=None, experiment=None, heldout=None, steps=None,
-              max_iterations=None, tolerance=None, method=None, transverse=None, accuracy=None,
-              residual_pN=None, decrement_kBT=None, verify=None, out=None, progress=False,
-              mesh_units=None,
+              max_iterations=None, tolerance=None, chi2_tolerance=None, presolve_levels=None,
+              method=None, transverse=None, accuracy=None, residual_pN=None,
+              decrement_kBT=None, verify=None, out=None, progress=False, mesh_units=None,
               scale_to_area_um2=None, skip_scale_check=None, **keywords):
     """The calibration of `erythro calibrate`: model parameters fitted to optical-tweezers data
     by weighted least squares over the diameters (Levenberg-Marquardt, Ceres, on the
@@ -214,7 +214,10 @@ def calibrate(mesh=None, parameters=None, *, scene=None, reference_mesh=None, le
     the tweezers preset). lower, upper, prior_sd: one per fitted parameter [positive,
     unbounded, no priors]. experiment: the tweezers CSV fitted; heldout: one predicted, never
     fitted. steps [12]: load steps of each ramp, up to the data's largest force.
-    max_iterations [20], tolerance [1e-4], method ["levenberg_marquardt" or "bobyqa"].
+    max_iterations [20], tolerance [1e-4], chi2_tolerance [0.01: stop where the Gauss-Newton
+    step would lower chi2 by less; 0: off], presolve_levels [none: icosahedron levels of
+    coarser networks fitted first, each from the last one's optimum], method
+    ["levenberg_marquardt" or "bobyqa"].
     transverse ["width": the projected width in the image plane, as the microscope sees it, or
     "paper": the paper's D_T]: the model's transverse diameter compared with the data. The
     network and `scene` (a calibrate scene, e.g. studies/scenes/calibrate_mills.toml; keywords
@@ -231,8 +234,9 @@ def calibrate(mesh=None, parameters=None, *, scene=None, reference_mesh=None, le
         raise Error("parameters: an erythro.Parameters; the parameters fitted are fit=[...]")
     settings = dict(parameters=fit, lower=lower, upper=upper, prior_sd=prior_sd,
                     experiment=experiment, heldout=heldout, steps=steps,
-                    max_iterations=max_iterations, tolerance=tolerance, method=method,
-                    transverse=transverse)
+                    max_iterations=max_iterations, tolerance=tolerance,
+                    chi2_tolerance=chi2_tolerance, presolve_levels=presolve_levels,
+                    method=method, transverse=transverse)
     network = dict(level=level, vertices=vertices, seed=seed, shape=shape,
                    coarse_grain=coarse_grain)
     stopping = dict(accuracy=accuracy, residual_pN=residual_pN, decrement_kBT=decrement_kBT,

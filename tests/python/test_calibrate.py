@@ -55,6 +55,7 @@ upper = [50.0, 10.0]
 experiment = "{truth.name}"
 steps = 3
 tolerance = 1e-6
+chi2_tolerance = 0
 accuracy = {ACCURACY}
 """)
     r = erythro.calibrate(scene=scene, p=9.0, heldout=truth, out=tmp_path)
@@ -98,6 +99,10 @@ def test_calibrate_refuses_bad_keys_before_any_ramp(truth):
         erythro.calibrate(lower=[1.0], **small)
     with pytest.raises(erythro.Error, match="fit="):
         erythro.calibrate(parameters=["p"], **small)
+    with pytest.raises(erythro.Error, match=r"presolve_levels: 3 is not a whole level .*\(3\)"):
+        erythro.calibrate(presolve_levels=[3], **small)
+    with pytest.raises(erythro.Error, match="transverse: unknown value 'D_T'"):
+        erythro.calibrate(transverse="D_T", **small)
     with pytest.raises(erythro.Error, match="calibrate.experiment: no data to fit"):
         erythro.calibrate(**CELL)
     scene = scene_next_to(truth, "[calibrate]\nmax_iteration = 3\n")

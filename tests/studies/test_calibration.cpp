@@ -66,6 +66,7 @@ TEST(Calibration, RecoversTheParametersOfItsOwnCurve) {
   c.settings.heldout = data;
   c.settings.steps = 3;
   c.settings.tolerance = 1e-6;
+  c.settings.chi2_tolerance = 0;  // Ceres' tolerances alone: to the equilibria's accuracy
   c.settings.plot = false;
   c.settings.transverse = "paper";  // the data's transverse diameters are the ramp's D_T
   c.stopping.accuracy = 1e-8;
@@ -87,6 +88,33 @@ TEST(Calibration, RecoversTheParametersOfItsOwnCurve) {
   // Correlations are a correlation matrix.
   EXPECT_NEAR(j["correlation"][0][0].get<double>(), 1.0, 1e-12);
   EXPECT_LT(std::abs(j["correlation"][0][1].get<double>()), 1.0);
+
+  // The statistical stop, after a fit on the 162-vertex network first: where the Gauss-Newton
+  // step would lower chi2 by less than 0.01, the parameters are within about 0.1 standard
+  // deviation of the truth, in fewer ramps of this network.
+  {
+    studies::CalibrationStudy quick = c;
+    quick.settings.chi2_tolerance = 0.01;
+    quick.settings.presolve_levels = {2};
+    const auto rq =
+        studies::run_calibration(quick, test_support::temp_path("calibration_quick"), true);
+    const auto& q = rq.summary;
+    ASSERT_TRUE(rq.converged) << q["message"];
+    EXPECT_NE(q["message"].get<std::string>().find("chi2 tolerance"), std::string::npos);
+    ASSERT_EQ(q["presolve"].size(), 1u);
+    EXPECT_EQ(q["presolve"][0]["level"].get<int>(), 2);
+    EXPECT_TRUE(q["presolve"][0]["converged"].get<bool>());
+    // This network's fit started where the coarser one ended.
+    EXPECT_EQ(q["parameters"]["p"]["start"], q["presolve"][0]["parameters"]["p"]["value"]);
+    for (const char* name : {"p", "lmax_ratio"}) {
+      const double truth = std::string(name) == "p" ? 10.0 : 2.8;
+      EXPECT_LT(std::abs(q["parameters"][name]["value"].get<double>() - truth),
+                0.15 * j["parameters"][name]["sd"].get<double>())
+          << name;
+    }
+    EXPECT_LT(q["ramps"].get<int>(), j["ramps"].get<int>());
+    EXPECT_LT(q["chi2"].get<double>(), 0.01);
+  }
 
   // The Laplace standard deviation against a fit to data moved by one error bar on the axial
   // diameters: the fit moves by J^+ (bar) in the parameters, which the covariance's linear
