@@ -645,7 +645,13 @@ core::Parameters presolved_start(const CalibrationStudy& study, const std::strin
     const std::string dir = out + "/presolve_level" + std::to_string(coarse.network.level);
     if (!quiet)
       std::fprintf(stderr, "calibrate: presolve on the %s\n", coarse.network.describe().c_str());
-    const CalibrationResult r = run_calibration(coarse, dir, quiet);
+    CalibrationResult r;
+    try {
+      r = run_calibration(coarse, dir, quiet);
+    } catch (const Error& e) {
+      throw Error("calibrate.presolve_levels: on the " + coarse.network.describe() + ": " +
+                  e.what());
+    }
     for (const std::string& name : s.parameters)
       core::set_value(start, *core::model_parameter_from_string(name),
                       r.summary["parameters"][name]["value"].get<double>());
