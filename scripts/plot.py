@@ -18,12 +18,15 @@
                                            # from DIR/runs.json (bench/runtime_vs_error)
     python3 scripts/plot.py accuracy DIR   # DIR/accuracy.png and accuracy.md from
                                            # DIR/accuracy.json (runtime_vs_error DIR accuracy)
+    python3 scripts/plot.py resolution DIR # DIR/resolution.png and resolution.md: the Eq. 17
+                                           # thresholds of the deflate runs in DIR/*/ against N
 
 erythro runs this itself at the end of a study (unless --no-plot); it needs only python3 and
 matplotlib (Debian: python3-matplotlib, installed by scripts/setup.sh).
 """
 import csv
 import json
+import math
 import os
 import sys
 from collections import defaultdict
@@ -889,11 +892,194 @@ def accuracy(d):
     print("\n".join(lines[-2:]))
 
 
+# The Eq. 17 thresholds of deflation.json's critical_eq17, with their labels in the figure.
+THRESHOLDS = [("shape_transition", "disc branch: change to a cup", "o", "C0"),
+              ("stability_loss", "disc branch: stability loss", "v", "C2"),
+              ("stomatocyte_stability_loss", "cup branch: stability loss", "s", "C3"),
+              ("energy_crossing", "energy crossing", "D", "k")]
+
+
+def t_quantile(p, dof):
+    """Student's t quantile by bisection on its CDF (Simpson's rule on the density): the
+    standard library has no t distribution, and the counts here are a few networks."""
+    c = math.exp(math.lgamma((dof + 1) / 2) - math.lgamma(dof / 2)) / math.sqrt(dof * math.pi)
+
+    def cdf(x):
+        n = 2000
+        h = x / n
+        f = [c * (1 + (i * h) ** 2 / dof) ** (-(dof + 1) / 2) for i in range(n + 1)]
+        return 0.5 + h / 3 * (f[0] + f[-1] + 4 * sum(f[1:-1:2]) + 2 * sum(f[2:-1:2]))
+
+    lo, hi = 0.0, 1e3
+    for _ in range(100):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if cdf(mid) < p else (lo, mid)
+    return (lo + hi) / 2
+
+
+def resolution_levels(d):
+    """The runs under DIR (one deflation.json per subdirectory) grouped by vertex count: for
+    each level, the networks and each threshold's k_bend (kBT) where it was found."""
+    levels = defaultdict(lambda: {"runs": [], **{k: [] for k, *_ in THRESHOLDS}})
+    for name in sorted(os.listdir(d)):
+        path = os.path.join(d, name, "deflation.json")
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            j = json.load(f)
+        c = j.get("critical_eq17", {})
+        if "branches" not in c:
+            continue
+        lv = levels[j["vertices"]]
+        lv["runs"].append(name)
+        for k, *_ in THRESHOLDS:
+            t = c.get(k, {})
+            if t.get("found"):
+                lv[k].append(t["k_bend_kBT"])
+                lv.setdefault("kappa_per_kBT", []).append(t["kappa_J"] / t["k_bend_kBT"])
+                lv.setdefault("lambda_per_kBT", []).append(t["lambda"] / t["k_bend_kBT"])
+    if not levels:
+        raise SystemExit("plot.py resolution: no %s/*/deflation.json with an Eq. 17 "
+                         "continuation (erythro deflate with continuation_points > 1)" % d)
+    return dict(sorted(levels.items()))
+
+
+def mean_sd(v):
+    m = sum(v) / len(v)
+    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
+    return m, sd
+
+
+def resolution_step(a, b):
+    """The step between two levels' means (b - a), pooled t and its 95% interval."""
+    ma, sa = mean_sd(a)
+    mb, sb = mean_sd(b)
+    dof = len(a) + len(b) - 2
+    sp = math.sqrt(((len(a) - 1) * sa ** 2 + (len(b) - 1) * sb ** 2) / dof)
+    se = sp * math.sqrt(1 / len(a) + 1 / len(b))
+    q = t_quantile(0.975, dof)
+    return {"step_kBT": mb - ma, "relative": (mb - ma) / ma, "t": (mb - ma) / se, "dof": dof,
+            "ci95_kBT": [mb - ma - q * se, mb - ma + q * se]}
+
+
+def resolution_limit(ns, values):
+    """Weighted least squares of the level means against the link length, h ~ N^(-1/2)
+    (weights 1/se^2): the intercept is the N -> infinity limit, with its standard error."""
+    h = [n ** -0.5 for n in ns]
+    m = [mean_sd(v)[0] for v in values]
+    w = [len(v) / mean_sd(v)[1] ** 2 for v in values]
+    sw = sum(w)
+    hx = sum(wi * x for wi, x in zip(w, h)) / sw
+    my = sum(wi * y for wi, y in zip(w, m)) / sw
+    sxx = sum(wi * (x - hx) ** 2 for wi, x in zip(w, h))
+    slope = sum(wi * (x - hx) * (y - my) for wi, x, y in zip(w, h, m)) / sxx
+    limit = my - slope * hx
+    chi2 = sum(wi * (y - limit - slope * x) ** 2 for wi, x, y in zip(w, h, m))
+    return {"limit_kBT": limit, "error_kBT": math.sqrt(1 / sw + hx ** 2 / sxx),
+            "slope_kBT": slope, "chi2": chi2, "dof": len(ns) - 2}
+
+
+def resolution(d):
+    """DIR/resolution.png and resolution.md: the Eq. 17 thresholds (docs/studies.md,
+    "Stability by continuation") of every deflate run in DIR/*/, against the network's size.
+    The change to a cup, where every network has one, gets the step between the two largest
+    sizes (pooled t, 95% interval) and its limit linear in the link length."""
+    levels = resolution_levels(d)
+    ns = list(levels)
+    lines = ["| vertices | networks | " + " | ".join(label for _, label, *_ in THRESHOLDS) + " |",
+             "|---|---|" + "---|" * len(THRESHOLDS)]
+    for n, lv in levels.items():
+        cells = []
+        for k, *_ in THRESHOLDS:
+            v = lv[k]
+            if not v:
+                cells.append("none")
+            elif len(v) == 1:
+                cells.append("%.1f (1)" % v[0])
+            else:
+                m, sd = mean_sd(v)
+                cells.append("%.1f ± %.1f (%d: %s)" % (m, sd, len(v),
+                                                       ", ".join("%.1f" % x for x in v)))
+        lines.append("| %d | %d | %s |" % (n, len(lv["runs"]), " | ".join(cells)))
+    lines.append("")
+    lines.append("k_bend in kBT: mean ± sd over the networks that have the threshold (how many: "
+                 "their values).")
+    key = "shape_transition"
+    full = [n for n in ns if len(levels[n][key]) >= 2]
+    summary = {"levels": {str(n): levels[n] for n in ns}}
+    if len(full) >= 2:
+        a, b = levels[full[-2]][key], levels[full[-1]][key]
+        st = resolution_step(a, b)
+        summary["step"] = st
+        lines.append("Change to a cup, %d to %d vertices: %+.1f kBT (%+.1f%%), t = %.2f (%d dof), "
+                     "95%% interval %+.1f to %+.1f kBT (%+.1f%% to %+.1f%%)." % (
+                         full[-2], full[-1], st["step_kBT"], 100 * st["relative"], st["t"],
+                         st["dof"], *st["ci95_kBT"],
+                         *(100 * x / mean_sd(a)[0] for x in st["ci95_kBT"])))
+    if len(full) >= 3:
+        lim = resolution_limit(full, [levels[n][key] for n in full])
+        top = levels[full[-1]]
+        kappa = sum(top["kappa_per_kBT"]) / len(top["kappa_per_kBT"])
+        lam = sum(top["lambda_per_kBT"]) / len(top["lambda_per_kBT"])
+        lim.update(kappa_J=kappa * lim["limit_kBT"], lambda_=lam * lim["limit_kBT"])
+        summary["limit"] = lim
+        lines.append("Change to a cup, linear in the link length h ~ N^(-1/2) (levels %s): limit "
+                     "%.0f ± %.0f kBT (κ = %.3g J, λ = %.3g with the largest networks' μ), "
+                     "χ² %.2f with %d dof." % (", ".join(map(str, full)), lim["limit_kBT"],
+                                               lim["error_kBT"], lim["kappa_J"], lim["lambda_"],
+                                               lim["chi2"], lim["dof"]))
+    tmp = os.path.join(d, "resolution.md.tmp")
+    with open(tmp, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(tmp, os.path.join(d, "resolution.md"))
+    print("\n".join(lines))
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    for ax, keys in zip(axes, (THRESHOLDS[:1], THRESHOLDS[1:])):
+        for k, label, marker, colour in keys:
+            pts = [(n ** -0.5, v) for n in ns for v in levels[n][k]]
+            if pts:
+                ax.plot(*zip(*pts), marker, color=colour, mfc="none", label="%s (%d of %d "
+                        "networks)" % (label, len(pts), sum(len(lv["runs"]) for lv in
+                                                            levels.values())))
+            if k == key:
+                ms = [(n ** -0.5, *mean_sd(levels[n][k])) for n in ns if levels[n][k]]
+                ax.errorbar([m[0] for m in ms], [m[1] for m in ms],
+                            yerr=[0 if math.isnan(m[2]) else m[2] for m in ms], fmt="-",
+                            color=colour, capsize=3, label="mean ± sd over networks")
+        if "limit" in summary and keys[0][0] == key:
+            lim = summary["limit"]
+            hs = [0, max(n ** -0.5 for n in ns)]
+            ax.plot(hs, [lim["limit_kBT"] + lim["slope_kBT"] * h for h in hs], ":", color="C0",
+                    label="linear in h: %.0f ± %.0f kBT at N → ∞" % (lim["limit_kBT"],
+                                                                    lim["error_kBT"]))
+            ax.errorbar([0], [lim["limit_kBT"]], yerr=[lim["error_kBT"]], fmt="*", color="C0",
+                        ms=10, capsize=3)
+        ax.set_xlim(-0.03 * ns[0] ** -0.5, 1.05 * ns[0] ** -0.5)
+        # Linear in N^(-1/2), the link length's scale, so that first-order convergence is a line.
+        ax.set_xticks([0] + [n ** -0.5 for n in ns])
+        ax.set_xticklabels(["∞"] + ["{:,}".format(n) for n in ns])
+        ax.set_xlabel("vertices N (the axis is linear in N^(-1/2), the link length)")
+        ax.set_ylabel("k_bend (kBT)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[1].set_yscale("log")
+    axes[0].set_title("the disc branch's change to a cup", fontsize=9)
+    axes[1].set_title("stability losses and energy crossings (network by network)", fontsize=9)
+    fig.suptitle("Eq. 17 thresholds against the network's size (%s)" % os.path.basename(
+        os.path.abspath(d)))
+    save(fig, os.path.join(d, "resolution.png"))
+    with open(os.path.join(d, "resolution.json.tmp"), "w") as f:
+        json.dump(summary, f, indent=1)
+    os.replace(os.path.join(d, "resolution.json.tmp"), os.path.join(d, "resolution.json"))
+
+
 def main(argv):
     kinds = {"tweezers": tweezers, "sections": sections, "deflation": deflation,
              "sensitivities": sensitivities, "calibration": calibration,
              "network": network, "md": md, "md-check": md_check,
-             "runtime-vs-error": runtime_vs_error, "accuracy": accuracy}
+             "runtime-vs-error": runtime_vs_error, "accuracy": accuracy,
+             "resolution": resolution}
     if len(argv) != 3 or argv[1] not in kinds:
         print(__doc__, file=sys.stderr)
         return 2
