@@ -899,24 +899,6 @@ THRESHOLDS = [("shape_transition", "disc branch: change to a cup", "o", "C0"),
               ("energy_crossing", "energy crossing", "D", "k")]
 
 
-def t_quantile(p, dof):
-    """Student's t quantile by bisection on its CDF (Simpson's rule on the density): the
-    standard library has no t distribution, and the counts here are a few networks."""
-    c = math.exp(math.lgamma((dof + 1) / 2) - math.lgamma(dof / 2)) / math.sqrt(dof * math.pi)
-
-    def cdf(x):
-        n = 2000
-        h = x / n
-        f = [c * (1 + (i * h) ** 2 / dof) ** (-(dof + 1) / 2) for i in range(n + 1)]
-        return 0.5 + h / 3 * (f[0] + f[-1] + 4 * sum(f[1:-1:2]) + 2 * sum(f[2:-1:2]))
-
-    lo, hi = 0.0, 1e3
-    for _ in range(100):
-        mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if cdf(mid) < p else (lo, mid)
-    return (lo + hi) / 2
-
-
 def resolution_levels(d):
     """The runs under DIR (one deflation.json per subdirectory) grouped by vertex count: for
     each level, the networks and each threshold's k_bend (kBT) where it was found."""
@@ -932,12 +914,13 @@ def resolution_levels(d):
             continue
         lv = levels[j["vertices"]]
         lv["runs"].append(name)
+        found = [c[k] for k, *_ in THRESHOLDS if c.get(k, {}).get("found")]
         for k, *_ in THRESHOLDS:
-            t = c.get(k, {})
-            if t.get("found"):
-                lv[k].append(t["k_bend_kBT"])
-                lv.setdefault("kappa_per_kBT", []).append(t["kappa_J"] / t["k_bend_kBT"])
-                lv.setdefault("lambda_per_kBT", []).append(t["lambda"] / t["k_bend_kBT"])
+            if c.get(k, {}).get("found"):
+                lv[k].append(c[k]["k_bend_kBT"])
+        if found:  # kappa and lambda are proportional to k_bend, lambda through the network's mu
+            lv.setdefault("kappa_per_kBT", []).append(found[0]["kappa_J"] / found[0]["k_bend_kBT"])
+            lv.setdefault("lambda_per_kBT", []).append(found[0]["lambda"] / found[0]["k_bend_kBT"])
     if not levels:
         raise SystemExit("plot.py resolution: no %s/*/deflation.json with an Eq. 17 "
                          "continuation (erythro deflate with continuation_points > 1)" % d)
@@ -957,7 +940,8 @@ def resolution_step(a, b):
     dof = len(a) + len(b) - 2
     sp = math.sqrt(((len(a) - 1) * sa ** 2 + (len(b) - 1) * sb ** 2) / dof)
     se = sp * math.sqrt(1 / len(a) + 1 / len(b))
-    q = t_quantile(0.975, dof)
+    from scipy.stats import t as student_t
+    q = student_t.ppf(0.975, dof)
     return {"step_kBT": mb - ma, "relative": (mb - ma) / ma, "t": (mb - ma) / se, "dof": dof,
             "ci95_kBT": [mb - ma - q * se, mb - ma + q * se]}
 
@@ -1005,7 +989,8 @@ def resolution(d):
     lines.append("k_bend in kBT: mean ± sd over the networks that have the threshold (how many: "
                  "their values).")
     key = "shape_transition"
-    full = [n for n in ns if len(levels[n][key]) >= 2]
+    # Levels with a spread to weigh them by (two networks or more, not all equal).
+    full = [n for n in ns if len(levels[n][key]) >= 2 and mean_sd(levels[n][key])[1] > 0]
     summary = {"levels": {str(n): levels[n] for n in ns}}
     if len(full) >= 2:
         a, b = levels[full[-2]][key], levels[full[-1]][key]

@@ -28,13 +28,6 @@ def write_run(directory, vertices, change_kBT, cup_fold_kBT=None):
                                                           "critical_eq17": c}))
 
 
-def test_t_quantile():
-    plot = plot_module()
-    # Tables of Student's t: 12.706 (1 dof), 4.303 (2), 2.776 (4); the normal's 1.960.
-    for dof, q in [(1, 12.706), (2, 4.303), (4, 2.776), (1000, 1.962)]:
-        assert plot.t_quantile(0.975, dof) == pytest.approx(q, abs=2e-3)
-
-
 def test_a_threshold_linear_in_the_link_length_extrapolates_to_its_limit(tmp_path):
     # Two networks per level, 10 kBT either side of 1500 + 4000 N^(-1/2): the limit is 1500.
     for n in (100, 400, 1600):
