@@ -914,13 +914,13 @@ def resolution_levels(d):
             continue
         lv = levels[j["vertices"]]
         lv["runs"].append(name)
-        found = [c[k] for k, *_ in THRESHOLDS if c.get(k, {}).get("found")]
-        for k, *_ in THRESHOLDS:
-            if c.get(k, {}).get("found"):
-                lv[k].append(c[k]["k_bend_kBT"])
+        found = {k: c[k] for k, *_ in THRESHOLDS if c.get(k, {}).get("found")}
+        for k, t in found.items():
+            lv[k].append(t["k_bend_kBT"])
         if found:  # kappa and lambda are proportional to k_bend, lambda through the network's mu
-            lv.setdefault("kappa_per_kBT", []).append(found[0]["kappa_J"] / found[0]["k_bend_kBT"])
-            lv.setdefault("lambda_per_kBT", []).append(found[0]["lambda"] / found[0]["k_bend_kBT"])
+            t = next(iter(found.values()))
+            lv.setdefault("kappa_per_kBT", []).append(t["kappa_J"] / t["k_bend_kBT"])
+            lv.setdefault("lambda_per_kBT", []).append(t["lambda"] / t["k_bend_kBT"])
     if not levels:
         raise SystemExit("plot.py resolution: no %s/*/deflation.json with an Eq. 17 "
                          "continuation (erythro deflate with continuation_points > 1)" % d)
